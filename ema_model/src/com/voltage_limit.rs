@@ -1,0 +1,22 @@
+//! Voltage limit `[A18]`: per axis `|vd|, |vq| ≤ Vdc` (the paper) or the
+//! physical vector limit `|v| ≤ Vdc/√3`.
+
+use crate::params::VoltageLimit;
+
+/// Limits `(vd, vq)` [V].
+#[inline]
+pub fn limit(kind: VoltageLimit, v_dc: f64, vd: f64, vq: f64) -> (f64, f64) {
+    match kind {
+        VoltageLimit::PerAxis => (vd.clamp(-v_dc, v_dc), vq.clamp(-v_dc, v_dc)),
+        VoltageLimit::Vector => {
+            let vmax = v_dc / 3f64.sqrt();
+            let m = (vd * vd + vq * vq).sqrt();
+            if m > vmax {
+                let k = vmax / m;
+                (vd * k, vq * k)
+            } else {
+                (vd, vq)
+            }
+        }
+    }
+}

@@ -1,0 +1,62 @@
+//! MON lane (§6): its own sensors (MON motor encoder, MON output channel,
+//! MON temperature, the phase currents), its own command shaper, the six
+//! monitors and the fault reaction.
+
+pub mod monitors;
+pub mod persistence;
+pub mod reaction;
+
+use crate::com::{foc, shaping::CommandShaper};
+use crate::params::ModelParams;
+use crate::sensors::SensorReadings;
+use crate::trig::Phasor;
+pub use monitors::{MonitorBank, MonitorId, MonitorInputs, MonitorState};
+pub use persistence::Persistence;
+pub use reaction::Reaction;
+
+/// The monitoring lane of the twin.
+#[derive(Debug, Clone)]
+pub struct MonLane {
+    shaper: CommandShaper,
+    /// The monitors.
+    pub bank: MonitorBank,
+    inv_tau: f64,
+    ts_ns: u64,
+}
+
+impl MonLane {
+    /// A lane with demand `theta0` [rad].
+    pub fn new(p: &ModelParams, theta0: f64) -> Self {
+        let c = &p.control;
+        Self {
+            shaper: CommandShaper::new(c.theta_cmd_max, c.theta_rate_max, p.sim.ts, theta0),
+            bank: MonitorBank::new(p),
+            inv_tau: 1.0 / p.drivetrain.tau_g,
+            ts_ns: (p.sim.ts * 1e9).round() as u64,
+        }
+    }
+
+    /// The MON lane's monitored quantities from its sensors and the raw
+    /// command `cmd` [rad]; `z_e = e^{j nd θm,MON}`.
+    #[inline]
+    pub fn inputs(&mut self, cmd: f64, s: &SensorReadings, z_e: Phasor) -> MonitorInputs {
+        let theta_dem = self.shaper.step(cmd);
+        let (_, iq) = foc::park(&s.i_abc, z_e.c, z_e.s);
+        MonitorInputs {
+            omega_o: Some(s.omega_m_mon * self.inv_tau),
+            iq: Some(iq),
+            i_sum: Some(s.i_abc[0] + s.i_abc[1] + s.i_abc[2]),
+            delta: Some(s.theta_m_mon * self.inv_tau - s.theta_o_mon),
+            pos_error: Some(theta_dem - s.theta_o_mon),
+            temperature: Some(s.temp_mon),
+        }
+    }
+
+    /// One sample: returns the first monitor if this sample confirmed the
+    /// first fault.
+    #[inline]
+    pub fn step(&mut self, cmd: f64, s: &SensorReadings, z_e: Phasor) -> Option<MonitorId> {
+        let x = self.inputs(cmd, s, z_e);
+        self.bank.update(&x, self.ts_ns)
+    }
+}

@@ -1,0 +1,108 @@
+//! Model parameters: every value of the seed's Tables 1–4 and every
+//! assumption `[A#]` of `MODEL.md`, as named, documented fields.
+//!
+//! The parameters are read from a YAML file in the ROS 2 parameter-file
+//! layout (`ema_twin: ros__parameters: {...}`, see [`file`]) with serde and
+//! `deny_unknown_fields`, so an unknown key or a wrong type fails with the
+//! dotted key named; [`ModelParams::validate`] then checks every range.
+//! SI units throughout (rad, rad/s, N·m, A, V, s, °C).
+
+mod file;
+mod groups;
+mod validate;
+
+pub use file::{apply_override, parse_scalar, ros_parameters, ParamSource};
+pub use groups::*;
+pub use validate::ParamError;
+
+use serde::{Deserialize, Serialize};
+
+/// The embedded default parameter file (`ema_twin/config/default.yaml`).
+pub const DEFAULT_PARAMS_YAML: &str = include_str!("../../../ema_twin/config/default.yaml");
+
+/// All parameters of the model, grouped as in the parameter file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ModelParams {
+    /// Time step and RNG seed.
+    pub sim: SimParams,
+    /// PMSM (Table 3) and its losses.
+    pub motor: MotorParams,
+    /// Differential ball-screw drivetrain (Table 3) and end stops.
+    pub drivetrain: DrivetrainParams,
+    /// Power-off brakes on the motor shaft.
+    pub brakes: BrakeParams,
+    /// Inverter, voltage limit and BEMF damper.
+    pub inverter: InverterParams,
+    /// Stator thermal model `[A9]`.
+    pub thermal: ThermalParams,
+    /// External load on the output (Table 2).
+    pub load: LoadParams,
+    /// Sensors (Table 1).
+    pub sensors: SensorParams,
+    /// COM-lane regulators and command shaping (Table 4).
+    pub control: ControlParams,
+    /// Stiffness-enhancement system (Table 4, `[A13]`).
+    pub ses: SesParams,
+    /// MON-lane health monitors (§6).
+    pub monitors: MonitorParams,
+    /// Initial condition of a run.
+    pub initial: InitialParams,
+    /// The reference failure scenario of MODEL.md §7.3.
+    pub scenario: ScenarioParams,
+}
+
+impl Default for ModelParams {
+    fn default() -> Self {
+        Self {
+            sim: SimParams::default(),
+            motor: MotorParams::default(),
+            drivetrain: DrivetrainParams::default(),
+            brakes: BrakeParams::default(),
+            inverter: InverterParams::default(),
+            thermal: ThermalParams::default(),
+            load: LoadParams::default(),
+            sensors: SensorParams::default(),
+            control: ControlParams::default(),
+            ses: SesParams::default(),
+            monitors: MonitorParams::default(),
+            initial: InitialParams::default(),
+            scenario: ScenarioParams::default(),
+        }
+    }
+}
+
+impl ModelParams {
+    /// Plant integration step `h = Ts / N` [s].
+    pub fn h(&self) -> f64 {
+        self.sim.ts / self.sim.substeps as f64
+    }
+
+    /// Motor torque constant `kt = 1.5 nd λm` [N·m/A].
+    pub fn kt(&self) -> f64 {
+        1.5 * self.motor.pole_pairs as f64 * self.motor.lambda_m
+    }
+
+    /// Drivetrain stiffness `ks(θo) = ksmin + γk (θomax² − θo²)` [N·m/rad],
+    /// `ksmin` beyond the working stroke `|θo| > θomax`.
+    #[inline]
+    pub fn k_s(&self, theta_o: f64) -> f64 {
+        let d = &self.drivetrain;
+        let x2 = theta_o * theta_o;
+        let m2 = d.theta_o_max * d.theta_o_max;
+        if x2 >= m2 {
+            d.k_s_min
+        } else {
+            d.k_s_min + d.gamma_k * (m2 - x2)
+        }
+    }
+
+    /// Largest voltage the inverter can apply on one axis [V]:
+    /// `Vdc` with the per-axis limit, `Vdc/√3` with the vector limit `[A18]`.
+    pub fn v_max_axis(&self) -> f64 {
+        match self.inverter.voltage_limit {
+            VoltageLimit::PerAxis => self.inverter.v_dc,
+            VoltageLimit::Vector => self.inverter.v_dc / 3f64.sqrt(),
+        }
+    }
+}

@@ -1,0 +1,60 @@
+//! Two-DOF drivetrain with freeplay and position-dependent stiffness:
+//!
+//! ```text
+//! δ   = θm/τg − θo              (output-referred deformation)
+//! δfp = dz(δ, εp/2)
+//! Ts  = ks(θo) δfp + ds (ωm/τg − ωo)    (damping only in contact, |δ| > εp/2)
+//! ```
+
+/// Dead zone `dz(x, a)`: `x − a` above `a`, `x + a` below `−a`, else 0.
+#[inline]
+pub fn dead_zone(x: f64, a: f64) -> f64 {
+    if x > a {
+        x - a
+    } else if x < -a {
+        x + a
+    } else {
+        0.0
+    }
+}
+
+/// Shaft torque `Ts` [N·m] for deformation `delta` [rad], relative speed
+/// `d_omega = ωm/τg − ωo` [rad/s] and stiffness `k_s` [N·m/rad].
+#[inline]
+pub fn shaft_torque(delta: f64, d_omega: f64, k_s: f64, d_s: f64, half_freeplay: f64) -> f64 {
+    let dfp = dead_zone(delta, half_freeplay);
+    if dfp == 0.0 {
+        0.0
+    } else {
+        k_s * dfp + d_s * d_omega
+    }
+}
+
+/// End-stop penalty torque `Tstop = −kstop (θo ∓ θstop)` [N·m] `[A6]`
+/// (spring part only; the damping `dstop` is applied implicitly) and whether
+/// the output is beyond a stop.
+#[inline]
+pub fn end_stop_spring(theta_o: f64, theta_stop: f64, k_stop: f64) -> (f64, bool) {
+    if theta_o > theta_stop {
+        (-k_stop * (theta_o - theta_stop), true)
+    } else if theta_o < -theta_stop {
+        (-k_stop * (theta_o + theta_stop), true)
+    } else {
+        (0.0, false)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dead_zone_is_continuous_and_odd() {
+        let a = 6.5e-4;
+        for x in [-1e-2, -a, -1e-4, 0.0, 3e-4, a, 2e-3] {
+            assert_eq!(dead_zone(x, a), -dead_zone(-x, a));
+        }
+        assert_eq!(dead_zone(a, a), 0.0);
+        assert!((dead_zone(a + 1e-3, a) - 1e-3).abs() < 1e-15);
+    }
+}

@@ -1,0 +1,95 @@
+//! Nominal hold at `scenario.theta_o` under load: the steady-state check of
+//! §8 (`static`) and the false-alarm check of §6.1 (`table2`).
+
+use super::Progress;
+use crate::params::{ModelParams, ParamError};
+use crate::twin::Twin;
+use serde::Serialize;
+
+/// Which loads act during the hold.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum HoldLoads {
+    /// The static load only.
+    Static,
+    /// Static + harmonics + the random part (full Table 2).
+    Table2,
+}
+
+/// Figures of a hold.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct HoldResult {
+    /// Mean true iq over the hold [A].
+    pub iq_mean: f64,
+    /// Expected `Tstatic/(τg kt)` magnitude with the sign of the hold [A].
+    pub iq_expected: f64,
+    /// Largest |θo − θcmd| [rad].
+    pub pos_err_max: f64,
+    /// |θo − θcmd| at the end [rad].
+    pub pos_err_end: f64,
+    /// Monitors confirmed during the hold (must be empty).
+    pub confirmed: Vec<&'static str>,
+    /// Time of the first confirmation [s], if any.
+    pub t_fd: Option<f64>,
+    /// Held angle [rad].
+    pub theta_o: f64,
+    /// Static load [N·m].
+    pub t_static: f64,
+    /// Duration [s].
+    pub t_end: f64,
+    /// Largest filtered OSM value seen [rad/s].
+    pub osm_value_max: f64,
+}
+
+/// Runs a hold of `t_end` [s] with `loads`.
+pub fn run_hold(
+    p: &ModelParams,
+    loads: HoldLoads,
+    t_end: f64,
+    progress: Progress<'_>,
+) -> Result<HoldResult, ParamError> {
+    let mut p = p.clone();
+    match loads {
+        HoldLoads::Static => {
+            p.load.harmonics_enabled = false;
+            p.load.random_enabled = false;
+        }
+        HoldLoads::Table2 => {
+            p.load.harmonics_enabled = true;
+            p.load.random_enabled = true;
+        }
+    }
+    if !(t_end.is_finite() && t_end > 0.0 && t_end <= 3600.0) {
+        return Err(ParamError::OutOfRange {
+            key: "t_end".into(),
+            value: t_end.to_string(),
+            expected: "must be in (0, 3600] s".into(),
+        });
+    }
+    let theta = p.scenario.theta_o;
+    let mut twin = Twin::at(p.clone(), theta)?;
+    let n = (t_end / p.sim.ts).round() as u64;
+    let (mut sum_iq, mut err_max, mut err_end, mut osm_max) = (0.0, 0.0f64, 0.0, 0.0f64);
+    let every = (n / 200).max(1);
+    for k in 0..n {
+        let s = *twin.step();
+        sum_iq += s.x.i.iq;
+        err_end = (s.x.theta_o - theta).abs();
+        err_max = err_max.max(err_end);
+        osm_max = osm_max.max(twin.monitors().states()[0].value);
+        if k % every == 0 {
+            progress(k as f64 / n as f64);
+        }
+    }
+    Ok(HoldResult {
+        iq_mean: sum_iq / n as f64,
+        iq_expected: -p.load.static_torque / (p.drivetrain.tau_g * p.kt()),
+        pos_err_max: err_max,
+        pos_err_end: err_end,
+        confirmed: twin.monitors().confirmed_names(),
+        t_fd: twin.reaction().t_fd,
+        theta_o: theta,
+        t_static: p.load.static_torque,
+        t_end: n as f64 * p.sim.ts,
+        osm_value_max: osm_max,
+    })
+}

@@ -1,0 +1,18 @@
+//! Reference scenarios of MODEL.md §7–§8 as pure functions returning result
+//! structs (the `ema_twin` subcommands print them).
+
+pub mod converge;
+pub mod hold;
+pub mod trace;
+pub mod transient;
+
+pub use converge::{run_converge, ConvergeResult};
+pub use hold::{run_hold, HoldLoads, HoldResult};
+pub use trace::TraceRow;
+pub use transient::{run_transient, TransientResult};
+
+/// A progress callback: fraction done in [0, 1].
+pub type Progress<'a> = &'a mut dyn FnMut(f64);
+
+/// No progress reporting.
+pub fn no_progress(_: f64) {}

@@ -1,0 +1,147 @@
+//! One sensor channel: error profile, quantisation and range `[A10]`.
+
+use crate::params::{SensorChannelParams, SensorProfile};
+use crate::rng::Rng;
+use crate::trig::round_fast;
+use std::f64::consts::{PI, TAU};
+
+/// What happens at the end of the range.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RangeMode {
+    /// Clip to ±range (currents, output encoder, temperature).
+    Clip,
+    /// Wrap into [−π, π) (single-turn motor angle sensors).
+    Wrap,
+}
+
+/// Wraps an angle into [−π, π).
+#[inline]
+pub fn wrap_pi(x: f64) -> f64 {
+    let y = x - TAU * round_fast(x * (1.0 / TAU));
+    if y >= PI {
+        y - TAU
+    } else if y < -PI {
+        y + TAU
+    } else {
+        y
+    }
+}
+
+/// A sampled sensor channel.
+#[derive(Debug, Clone)]
+pub struct Channel {
+    ideal: bool,
+    mode: RangeMode,
+    range: f64,
+    q: f64,
+    inv_q: f64,
+    bias: f64,
+    noise_sigma: f64,
+    /// Once-per-turn nonlinearity amplitude and phase (`table1` profile).
+    nl_amp: f64,
+    nl_phase: f64,
+    rng: Rng,
+}
+
+impl Channel {
+    /// A channel with the profile's error draws from `rng` (its own stream).
+    /// `turn_nonlinearity` selects the once-per-turn term (angle sensors).
+    pub fn new(
+        p: &SensorChannelParams,
+        profile: SensorProfile,
+        mode: RangeMode,
+        turn_nonlinearity: bool,
+        mut rng: Rng,
+    ) -> Self {
+        let (mut bias, mut nl_amp, mut nl_phase) = (p.bias, 0.0, 0.0);
+        if profile == SensorProfile::Table1 {
+            bias += rng.symmetric(p.accuracy);
+            if turn_nonlinearity {
+                nl_amp = 0.5 * p.accuracy;
+                nl_phase = rng.symmetric(PI);
+            }
+        }
+        let ideal = profile == SensorProfile::Ideal;
+        Self {
+            ideal,
+            mode,
+            range: p.range,
+            q: p.resolution,
+            inv_q: 1.0 / p.resolution,
+            bias,
+            noise_sigma: if ideal { 0.0 } else { p.noise_sigma },
+            nl_amp,
+            nl_phase,
+            rng,
+        }
+    }
+
+    /// Reads the true value `x`. `turn_angle` is the sensor shaft's
+    /// single-turn angle for the once-per-turn nonlinearity.
+    #[inline]
+    pub fn read(&mut self, x: f64, turn_angle: f64) -> f64 {
+        let mut y = x;
+        if !self.ideal {
+            y += self.bias;
+            if self.nl_amp != 0.0 {
+                y += self.nl_amp * (turn_angle + self.nl_phase).sin();
+            }
+            if self.noise_sigma != 0.0 {
+                y += self.noise_sigma * self.rng.normal();
+            }
+        }
+        match self.mode {
+            RangeMode::Clip => {
+                if !self.ideal {
+                    y = round_fast(y * self.inv_q) * self.q;
+                }
+                y.clamp(-self.range, self.range)
+            }
+            RangeMode::Wrap => {
+                y = wrap_pi(y);
+                if !self.ideal {
+                    y = wrap_pi(round_fast(y * self.inv_q) * self.q);
+                }
+                y
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::SensorParams;
+
+    #[test]
+    fn quantises_and_clips() {
+        let sp = SensorParams::default();
+        let mut ch = Channel::new(
+            &sp.current,
+            SensorProfile::Quantised,
+            RangeMode::Clip,
+            false,
+            Rng::new(1, 1),
+        );
+        let q = sp.current.resolution;
+        let y = ch.read(1.2345, 0.0);
+        assert!((y - 1.2345).abs() <= 0.5 * q + 1e-15);
+        assert!(((y / q) - (y / q).round()).abs() < 1e-9);
+        assert_eq!(ch.read(25.0, 0.0), 10.0);
+    }
+
+    #[test]
+    fn wraps_motor_angle() {
+        let sp = SensorParams::default();
+        let mut ch = Channel::new(
+            &sp.resolver,
+            SensorProfile::Ideal,
+            RangeMode::Wrap,
+            true,
+            Rng::new(1, 1),
+        );
+        let y = ch.read(70.0, 0.0);
+        assert!((y - wrap_pi(70.0)).abs() < 1e-15);
+        assert!((-PI..PI).contains(&y));
+    }
+}

@@ -1,0 +1,121 @@
+//! Cheap, accurate trigonometry for the 10 kHz loop: one `sin_cos` per
+//! control period, everything else by rotation of a known phasor.
+
+use std::f64::consts::TAU;
+
+/// A unit phasor `(cos θ, sin θ)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Phasor {
+    /// cos θ.
+    pub c: f64,
+    /// sin θ.
+    pub s: f64,
+}
+
+impl Phasor {
+    /// `e^{jθ}` by `sin_cos`.
+    #[inline]
+    pub fn new(theta: f64) -> Self {
+        let (s, c) = theta.sin_cos();
+        Self { c, s }
+    }
+
+    /// Product `e^{j(a+b)}`.
+    #[inline]
+    pub fn mul(self, o: Phasor) -> Phasor {
+        Phasor {
+            c: self.c * o.c - self.s * o.s,
+            s: self.c * o.s + self.s * o.c,
+        }
+    }
+
+    /// `e^{jnθ}` by binary exponentiation (error ~ n ε).
+    #[inline]
+    pub fn pow(self, mut n: u32) -> Phasor {
+        let mut r = Phasor { c: 1.0, s: 0.0 };
+        let mut b = self;
+        while n > 0 {
+            if n & 1 == 1 {
+                r = r.mul(b);
+            }
+            b = b.mul(b);
+            n >>= 1;
+        }
+        r
+    }
+
+    /// `e^{j(θ+δ)}` from this `e^{jθ}` for any `δ`, by the rotation
+    /// [`small_rotation`]`(δ)` (a Taylor series when the reduced `|δ| < 0.05`).
+    #[inline]
+    pub fn rotated(self, delta: f64) -> Phasor {
+        self.mul(small_rotation(delta))
+    }
+}
+
+/// `e^{jδ}` for any `δ`; fast for small reduced angles.
+#[inline]
+pub fn small_rotation(delta: f64) -> Phasor {
+    let d = if delta.abs() > std::f64::consts::PI {
+        delta - TAU * (delta / TAU).round()
+    } else {
+        delta
+    };
+    if d.abs() < 0.05 {
+        let d2 = d * d;
+        // cos: 1 − d²/2 + d⁴/24 − d⁶/720 + d⁸/40320; sin: d − d³/6 + d⁵/120 − d⁷/5040
+        let c = 1.0 - d2 * (0.5 - d2 * (1.0 / 24.0 - d2 * (1.0 / 720.0 - d2 / 40320.0)));
+        let s = d * (1.0 - d2 * (1.0 / 6.0 - d2 * (1.0 / 120.0 - d2 / 5040.0)));
+        Phasor { c, s }
+    } else {
+        Phasor::new(d)
+    }
+}
+
+/// Round to nearest (ties to even) without a libm call, exact for
+/// `|x| < 2^51`; larger values are returned by `f64::round`.
+#[inline]
+pub fn round_fast(x: f64) -> f64 {
+    const MAGIC: f64 = 6_755_399_441_055_744.0; // 1.5 · 2^52
+    if x.abs() < 2_251_799_813_685_248.0 {
+        (x + MAGIC) - MAGIC
+    } else {
+        x.round()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rotation_matches_sin_cos() {
+        for k in -2000..2000 {
+            let theta = 0.731 * k as f64;
+            let delta = 1e-5 * k as f64 + if k % 7 == 0 { 20.0 * std::f64::consts::PI } else { 0.0 };
+            let a = Phasor::new(theta).rotated(delta);
+            let b = Phasor::new(theta + delta);
+            // The reference itself carries the rounding of θ + δ (≈ |θ| ε).
+            let tol = 4.0 * (theta.abs() + delta.abs() + 1.0) * f64::EPSILON;
+            assert!((a.c - b.c).abs() < tol && (a.s - b.s).abs() < tol, "{k}");
+        }
+    }
+
+    #[test]
+    fn pow_matches_sin_cos() {
+        for k in 0..500 {
+            let th = -40.0 + 0.1731 * k as f64;
+            let a = Phasor::new(th).pow(24);
+            let b = Phasor::new(24.0 * th);
+            // 24 θ rounds by up to 24 |θ| ε/2; the power adds ~24 ε.
+            let tol = 24.0 * (th.abs() + 2.0) * f64::EPSILON;
+            assert!((a.c - b.c).abs() < tol && (a.s - b.s).abs() < tol);
+        }
+    }
+
+    #[test]
+    fn round_fast_matches_round_ties_even() {
+        for x in [-2.5, -1.5, -0.5, 0.49999, 0.5, 1.5, 2.5, 1234.5678, -9.87e10] {
+            assert_eq!(round_fast(x), x.round_ties_even());
+        }
+    }
+}

@@ -1,0 +1,248 @@
+//! [`RosNode`]: a `ros2-client` node that knows its resolved names, and
+//! creates typed publishers, subscriptions, servers and clients from
+//! `ema_msgs` types and suite-relative names.
+
+use ros2_client::{
+    Context, MessageTypeName, Node, NodeName, NodeOptions, Publisher, QosProfile,
+    ServiceTypeName, Spinner, Subscription,
+};
+
+use ema_msgs::{RosService, RosType};
+
+use crate::error::RosError;
+use crate::names::NameResolver;
+use crate::params::ParameterValue;
+use crate::params_file::load_params_file;
+use crate::ros_args::RosArgs;
+use crate::service::{ServiceClient, ServiceServer, SERVICE_MAPPING};
+
+/// Splits `pkg/kind/Type` into `(pkg, Type)`.
+fn split_type(type_name: &str) -> (&str, &str) {
+    let mut parts = type_name.split('/');
+    let package = parts.next().unwrap_or_default();
+    let base = parts.next_back().unwrap_or_default();
+    (package, base)
+}
+
+/// The `ros2-client` type name of a message type.
+pub fn message_type_name<T: RosType>() -> MessageTypeName {
+    let (package, base) = split_type(T::TYPE_NAME);
+    MessageTypeName::new(package, base)
+}
+
+/// The `ros2-client` type name of a service type.
+pub fn service_type_name<S: RosService>() -> ServiceTypeName {
+    let (package, base) = split_type(S::TYPE_NAME);
+    ServiceTypeName::new(package, base)
+}
+
+/// Node options of the suite: rosout logging on, the six parameter
+/// services on (so `ros2 param` works), parameters declared with `params`.
+pub fn node_options(params: &[(String, ParameterValue)]) -> NodeOptions {
+    params.iter().fold(
+        NodeOptions::new()
+            .enable_rosout(true)
+            .start_parameter_services(true),
+        |options, (name, value)| options.declare_parameter(name, value.clone()),
+    )
+}
+
+/// The parameter overrides for a node from the command line: every
+/// `--params-file` in order, then every `-p` for it, later ones winning;
+/// one entry per name, in first-seen order.
+pub fn parameter_overrides(
+    args: &RosArgs,
+    names: &NameResolver,
+) -> Result<Vec<(String, ParameterValue)>, RosError> {
+    let mut all = Vec::new();
+    for file in &args.params_files {
+        all.extend(load_params_file(file, &names.node_fqn())?);
+    }
+    for p in args.params_for(names.node_name()) {
+        all.push((p.name.clone(), p.value.clone()));
+    }
+    let mut merged: Vec<(String, ParameterValue)> = Vec::new();
+    for (name, value) in all {
+        match merged.iter_mut().find(|(n, _)| *n == name) {
+            Some(slot) => slot.1 = value,
+            None => merged.push((name, value)),
+        }
+    }
+    Ok(merged)
+}
+
+/// A node and its name resolver.
+///
+/// Drop order matters (`ros2-client` logs errors otherwise): drop the
+/// entities first, then the `RosNode`, then the `Context`.
+pub struct RosNode {
+    node: Node,
+    names: NameResolver,
+}
+
+impl RosNode {
+    /// Creates the node named by `names` on `context`.
+    pub fn new(
+        context: &Context,
+        names: NameResolver,
+        options: NodeOptions,
+    ) -> Result<RosNode, RosError> {
+        let node_name = NodeName::new(names.namespace(), names.node_name()).map_err(|e| {
+            crate::names::NameError {
+                name: names.node_fqn(),
+                reason: e.to_string(),
+            }
+        })?;
+        let node = context
+            .new_node(node_name, options)
+            .map_err(|source| RosError::Node {
+                name: names.node_fqn(),
+                source,
+            })?;
+        Ok(RosNode { node, names })
+    }
+
+    /// The underlying `ros2-client` node.
+    pub fn node(&self) -> &Node {
+        &self.node
+    }
+
+    /// The underlying node, mutably (to create entities by hand).
+    pub fn node_mut(&mut self) -> &mut Node {
+        &mut self.node
+    }
+
+    /// The node's name resolver.
+    pub fn names(&self) -> &NameResolver {
+        &self.names
+    }
+
+    /// The spinner, which runs the parameter services and graph bookkeeping;
+    /// spawn `spinner.spin()` on the executor.
+    pub fn spinner(&mut self) -> Result<Spinner, RosError> {
+        self.node.spinner().map_err(|source| RosError::Entity {
+            what: format!("the spinner of {}", self.names.node_fqn()),
+            source,
+        })
+    }
+
+    /// A publisher of `T` on `name` (resolved: namespace, `~`, remaps).
+    pub fn publisher<T: RosType>(
+        &mut self,
+        name: &str,
+        qos: &QosProfile,
+    ) -> Result<Publisher<T>, RosError> {
+        let resolved = self.names.resolve_name(name)?;
+        let what = || format!("publisher {resolved} [{}]", T::TYPE_NAME);
+        let topic = self
+            .node
+            .create_topic(&resolved, message_type_name::<T>(), qos)
+            .map_err(|source| RosError::Entity { what: what(), source })?;
+        self.node
+            .create_publisher(&topic, Some(qos.clone()))
+            .map_err(|source| RosError::Entity { what: what(), source })
+    }
+
+    /// A subscription to `T` on `name` (resolved like [`Self::publisher`]).
+    pub fn subscription<T: RosType>(
+        &mut self,
+        name: &str,
+        qos: &QosProfile,
+    ) -> Result<Subscription<T>, RosError> {
+        let resolved = self.names.resolve_name(name)?;
+        let what = || format!("subscription {resolved} [{}]", T::TYPE_NAME);
+        let topic = self
+            .node
+            .create_topic(&resolved, message_type_name::<T>(), qos)
+            .map_err(|source| RosError::Entity { what: what(), source })?;
+        self.node
+            .create_subscription(&topic, Some(qos.clone()))
+            .map_err(|source| RosError::Entity { what: what(), source })
+    }
+
+    /// A server of `S` on `name`, with the Enhanced service mapping.
+    pub fn server<S: RosService>(
+        &mut self,
+        name: &str,
+        qos: &QosProfile,
+    ) -> Result<ServiceServer<S>, RosError> {
+        let resolved = self.names.resolve_name(name)?;
+        let inner = self
+            .node
+            .create_server(
+                SERVICE_MAPPING,
+                &resolved,
+                &service_type_name::<S>(),
+                qos.clone(),
+                qos.clone(),
+            )
+            .map_err(|source| RosError::Entity {
+                what: format!("service server {resolved} [{}]", S::TYPE_NAME),
+                source,
+            })?;
+        Ok(ServiceServer {
+            inner,
+            name: resolved.to_string(),
+        })
+    }
+
+    /// A client of `S` on `name`, with the Enhanced service mapping.
+    pub fn client<S: RosService>(
+        &mut self,
+        name: &str,
+        qos: &QosProfile,
+    ) -> Result<ServiceClient<S>, RosError> {
+        let resolved = self.names.resolve_name(name)?;
+        let inner = self
+            .node
+            .create_client(
+                SERVICE_MAPPING,
+                &resolved,
+                &service_type_name::<S>(),
+                qos.clone(),
+                qos.clone(),
+            )
+            .map_err(|source| RosError::Entity {
+                what: format!("service client {resolved} [{}]", S::TYPE_NAME),
+                source,
+            })?;
+        Ok(ServiceClient {
+            inner,
+            name: resolved.to_string(),
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use ema_msgs::std_types::{JointState, Trigger};
+
+    #[test]
+    fn type_names_map_to_ros2_client() {
+        let t = message_type_name::<JointState>();
+        assert_eq!(t.dds_msg_type(), "sensor_msgs::msg::dds_::JointState_");
+        let s = service_type_name::<Trigger>();
+        assert_eq!((s.package_name(), s.type_name()), ("std_srvs", "Trigger"));
+    }
+
+    #[test]
+    fn overrides_merge_files_then_command_line() {
+        let dir = std::env::temp_dir().join(format!("ema_ros_params_{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = dir.join("p.yaml");
+        std::fs::write(&file, "/**:\n  ros__parameters:\n    a: 1\n    b: x\n").unwrap();
+        let argv = ["--ros-args", "--params-file", file.to_str().unwrap(), "-p", "a:=2", "-p", "other:c:=3"];
+        let (args, _) = RosArgs::parse(argv).unwrap();
+        let names = NameResolver::new("n", "/", &args).unwrap();
+        let got = parameter_overrides(&args, &names).unwrap();
+        std::fs::remove_dir_all(&dir).unwrap();
+        assert_eq!(
+            got,
+            vec![
+                ("a".to_owned(), ParameterValue::Integer(2)),
+                ("b".to_owned(), ParameterValue::String("x".into())),
+            ]
+        );
+    }
+}

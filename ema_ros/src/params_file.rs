@@ -1,0 +1,212 @@
+//! ROS 2 parameter files (`--params-file`), in the `rcl` layout:
+//!
+//! ```yaml
+//! /left/ema_twin:          # node, fully qualified; a bare `ema_twin` means `/ema_twin`
+//!   ros__parameters:
+//!     publish_rate_hz: 1000
+//!     motor:               # nested mappings give dotted names: motor.kt
+//!       kt: 0.12
+//! /**:                     # `*` matches one name token, `**` any number
+//!   ros__parameters:
+//!     use_sim_time: false
+//! ```
+//!
+//! Namespaces may also be written as nested keys (`left: ema_twin:
+//! ros__parameters:`). Every section whose node pattern matches the node's
+//! fully qualified name contributes, in file order (later wins).
+
+use std::path::{Path, PathBuf};
+
+use serde_yaml::{Mapping, Value};
+
+use crate::params::{from_yaml, ParameterValue};
+
+/// A parameter file that cannot be used.
+#[derive(Debug, thiserror::Error)]
+pub enum ParamsFileError {
+    /// The file cannot be read.
+    #[error("cannot read parameter file {path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// The file is not valid YAML.
+    #[error("parameter file {path} is not valid YAML: {source}")]
+    Yaml {
+        /// The file.
+        path: PathBuf,
+        /// Parser error (with line and column).
+        source: serde_yaml::Error,
+    },
+    /// The YAML is not in the ROS 2 parameter layout.
+    #[error("parameter file {path}: {message}")]
+    Layout {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong, naming the key.
+        message: String,
+    },
+}
+
+/// Whether the node pattern (`/a/*/b`, `/**`) matches a fully qualified name.
+pub fn node_pattern_matches(pattern: &str, node_fqn: &str) -> bool {
+    fn tokens(s: &str) -> Vec<&str> {
+        s.split('/').filter(|t| !t.is_empty()).collect()
+    }
+    fn matches(p: &[&str], n: &[&str]) -> bool {
+        match (p.first(), n.first()) {
+            (None, None) => true,
+            (Some(&"**"), _) => matches(&p[1..], n) || (!n.is_empty() && matches(p, &n[1..])),
+            (Some(&"*"), Some(_)) => matches(&p[1..], &n[1..]),
+            (Some(a), Some(b)) if a == b => matches(&p[1..], &n[1..]),
+            _ => false,
+        }
+    }
+    matches(&tokens(pattern), &tokens(node_fqn))
+}
+
+fn key_text(key: &Value) -> Option<String> {
+    match key {
+        Value::String(s) => Some(s.clone()),
+        Value::Number(n) => Some(n.to_string()),
+        Value::Bool(b) => Some(b.to_string()),
+        _ => None,
+    }
+}
+
+fn flatten(
+    prefix: &str,
+    map: &Mapping,
+    out: &mut Vec<(String, ParameterValue)>,
+) -> Result<(), String> {
+    for (key, value) in map {
+        let key = key_text(key).ok_or_else(|| format!("parameter key {key:?} is not a name"))?;
+        let name = if prefix.is_empty() { key } else { format!("{prefix}.{key}") };
+        match value {
+            Value::Mapping(inner) => flatten(&name, inner, out)?,
+            other => {
+                let value = from_yaml(other).map_err(|e| format!("parameter `{name}`: {e}"))?;
+                out.push((name, value));
+            }
+        }
+    }
+    Ok(())
+}
+
+fn collect_sections(
+    node_path: &str,
+    map: &Mapping,
+    sections: &mut Vec<(String, Mapping)>,
+) -> Result<(), String> {
+    for (key, value) in map {
+        let key = key_text(key).ok_or_else(|| format!("key {key:?} is not a node name"))?;
+        let Value::Mapping(inner) = value else {
+            return Err(format!(
+                "`{node_path}/{key}` should be a mapping (node name: ros__parameters: ...)"
+            ));
+        };
+        if key == "ros__parameters" {
+            if node_path.is_empty() {
+                return Err("`ros__parameters` must be under a node name".to_owned());
+            }
+            sections.push((node_path.to_owned(), inner.clone()));
+        } else {
+            let path = format!("{node_path}/{}", key.trim_matches('/'));
+            collect_sections(&path, inner, sections)?;
+        }
+    }
+    Ok(())
+}
+
+/// Parses parameter-file text and returns the parameters for the node
+/// `node_fqn` (e.g. `/left/ema_twin`), in order, later ones winning.
+pub fn parse_params(
+    text: &str,
+    node_fqn: &str,
+) -> Result<Vec<(String, ParameterValue)>, String> {
+    let yaml: Value = serde_yaml::from_str(text).map_err(|e| e.to_string())?;
+    let map = match yaml {
+        Value::Mapping(map) => map,
+        Value::Null => return Ok(Vec::new()),
+        _ => return Err("the top level must be a mapping of node names".to_owned()),
+    };
+    let mut sections = Vec::new();
+    collect_sections("", &map, &mut sections)?;
+    let mut out = Vec::new();
+    for (pattern, params) in sections {
+        if node_pattern_matches(&pattern, node_fqn) {
+            flatten("", &params, &mut out)?;
+        }
+    }
+    Ok(out)
+}
+
+/// Reads a parameter file and returns the parameters for `node_fqn`.
+pub fn load_params_file(
+    path: &Path,
+    node_fqn: &str,
+) -> Result<Vec<(String, ParameterValue)>, ParamsFileError> {
+    let text = std::fs::read_to_string(path).map_err(|source| ParamsFileError::Io {
+        path: path.to_owned(),
+        source,
+    })?;
+    if let Err(source) = serde_yaml::from_str::<Value>(&text) {
+        return Err(ParamsFileError::Yaml {
+            path: path.to_owned(),
+            source,
+        });
+    }
+    parse_params(&text, node_fqn).map_err(|message| ParamsFileError::Layout {
+        path: path.to_owned(),
+        message,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use ParameterValue as P;
+
+    #[test]
+    fn patterns_match_like_rcl() {
+        assert!(node_pattern_matches("/**", "/left/ema_twin"));
+        assert!(node_pattern_matches("/ema_twin", "/ema_twin"));
+        assert!(node_pattern_matches("ema_twin", "/ema_twin"));
+        assert!(!node_pattern_matches("ema_twin", "/left/ema_twin"));
+        assert!(node_pattern_matches("/*/ema_twin", "/left/ema_twin"));
+        assert!(node_pattern_matches("/**/ema_twin", "/ema_twin"));
+        assert!(!node_pattern_matches("/*/ema_twin", "/ema_twin"));
+    }
+
+    #[test]
+    fn sections_merge_in_order_and_flatten() {
+        let text = "/**:\n  ros__parameters:\n    rate: 100\n    use_sim_time: false\n\
+                    left:\n  ema_twin:\n    ros__parameters:\n      rate: 500\n      \
+                    motor:\n        kt: 0.12\n        names: [a, b]\n\
+                    right/ema_twin:\n  ros__parameters:\n    rate: 7\n";
+        let got = parse_params(text, "/left/ema_twin").unwrap();
+        assert_eq!(
+            got,
+            vec![
+                ("rate".into(), P::Integer(100)),
+                ("use_sim_time".into(), P::Boolean(false)),
+                ("rate".into(), P::Integer(500)),
+                ("motor.kt".into(), P::Double(0.12)),
+                ("motor.names".into(), P::StringArray(vec!["a".into(), "b".into()])),
+            ]
+        );
+    }
+
+    #[test]
+    fn layout_errors_name_the_key() {
+        let e = parse_params("n:\n  ros__parameters:\n    x: [1, a]\n", "/n").unwrap_err();
+        assert!(e.contains("`x`"), "{e}");
+        assert!(parse_params("ros__parameters:\n  x: 1\n", "/n").is_err());
+        assert!(parse_params("- a\n", "/n").is_err());
+        assert!(parse_params("n: 3\n", "/n").is_err());
+        let missing = load_params_file(Path::new("/nonexistent/p.yaml"), "/n").unwrap_err();
+        assert!(missing.to_string().contains("/nonexistent/p.yaml"));
+    }
+}
