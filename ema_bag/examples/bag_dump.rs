@@ -76,8 +76,10 @@ fn run() -> Result<Value, String> {
                 .qos_profiles()
                 .unwrap_or_default()
                 .iter()
-                .map(|q| json!({"history": q.history.as_str(), "depth": q.depth,
-                    "reliability": q.reliability.as_str(), "durability": q.durability.as_str()}))
+                .map(|q| {
+                    json!({"history": q.history.as_str(), "depth": q.depth,
+                    "reliability": q.reliability.as_str(), "durability": q.durability.as_str()})
+                })
                 .collect();
             json!({"name": t.name, "type": t.type_name, "schema_encoding": t.schema_encoding,
                 "schema_text": t.schema_text, "offered_qos_profiles": t.offered_qos_profiles,
@@ -88,10 +90,12 @@ fn run() -> Result<Value, String> {
         let files: Vec<Value> = r
             .files
             .iter()
-            .map(|f| json!({"path": f.path, "file_len": f.file_len, "finished": f.finished,
+            .map(|f| {
+                json!({"path": f.path, "file_len": f.file_len, "finished": f.finished,
                 "valid_until": f.valid_until, "tail_bytes": f.tail_bytes, "tail": f.tail,
                 "complete_chunks": f.complete_chunks, "messages": f.messages,
-                "corrupt_chunks": f.corrupt_chunks.len(), "orphan_messages": f.orphan_messages}))
+                "corrupt_chunks": f.corrupt_chunks.len(), "orphan_messages": f.orphan_messages})
+            })
             .collect();
         json!({"messages": r.messages(), "tail_bytes": r.tail_bytes(), "files": files})
     });

@@ -28,7 +28,11 @@ impl std::fmt::Display for TruncationInfo {
             self.file_len, self.valid_until
         )?;
         if self.tail_bytes > 0 {
-            write!(f, ", followed by {} bytes of {}", self.tail_bytes, self.tail)?;
+            write!(
+                f,
+                ", followed by {} bytes of {}",
+                self.tail_bytes, self.tail
+            )?;
         } else {
             write!(f, " ({})", self.tail)?;
         }
@@ -125,7 +129,9 @@ pub enum BagError {
         info: TruncationInfo,
     },
     /// The MCAP header names a profile other than `ros2`.
-    #[error("{path} is an MCAP file with profile {profile:?}, not a rosbag2 bag (profile \"ros2\")")]
+    #[error(
+        "{path} is an MCAP file with profile {profile:?}, not a rosbag2 bag (profile \"ros2\")"
+    )]
     ForeignProfile {
         /// The file.
         path: PathBuf,

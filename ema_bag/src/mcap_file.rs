@@ -75,7 +75,7 @@ pub(crate) fn open_file(path: &Path, recover: bool) -> Result<OpenedFile, BagErr
     let data = std::fs::read(path).map_err(|e| BagError::io(path, e))?;
     if data.len() < MAGIC.len() || !data.starts_with(MAGIC) {
         if MAGIC.starts_with(&data) {
-            return Err(truncated(path, &data));
+            return cut_before_header(path, &data, recover);
         }
         return Err(BagError::NotMcap {
             path: path.to_path_buf(),
@@ -94,10 +94,11 @@ pub(crate) fn open_file(path: &Path, recover: bool) -> Result<OpenedFile, BagErr
                 ),
             ))
         }
-        FrameAt::End | FrameAt::Incomplete { .. } => return Err(truncated(path, &data)),
+        FrameAt::End | FrameAt::Incomplete { .. } => {
+            return cut_before_header(path, &data, recover)
+        }
     };
-    let library = match mcap::read::parse_record(op::HEADER, &data[header.body_start..header.end])
-    {
+    let library = match mcap::read::parse_record(op::HEADER, &data[header.body_start..header.end]) {
         Ok(Record::Header(h)) if h.profile == "ros2" => h.library,
         Ok(Record::Header(h)) => {
             return Err(BagError::ForeignProfile {
@@ -105,11 +106,18 @@ pub(crate) fn open_file(path: &Path, recover: bool) -> Result<OpenedFile, BagErr
                 profile: h.profile,
             })
         }
-        _ => return Err(corrupt(path, header.start, "unparsable Header record".into())),
+        _ => {
+            return Err(corrupt(
+                path,
+                header.start,
+                "unparsable Header record".into(),
+            ))
+        }
     };
     let finished = has_footer(&data, header.end);
     if recover {
-        let outcome = scan(&data, header.end, ScanMode::Recover).map_err(|e| scan_error(path, e))?;
+        let outcome =
+            scan(&data, header.end, ScanMode::Recover).map_err(|e| scan_error(path, e))?;
         let file_len = data.len() as u64;
         let mut file = from_scan(path, library, outcome, finished, file_len);
         if let Some(r) = file.recovery.as_mut() {
@@ -188,10 +196,8 @@ fn from_summary(
         })
         .collect();
     let stats = s.stats.clone().unwrap_or_default();
-    let bounds = (stats.message_count > 0).then_some((
-        stats.message_start_time,
-        stats.message_end_time,
-    ));
+    let bounds =
+        (stats.message_count > 0).then_some((stats.message_start_time, stats.message_end_time));
     let mut blocks = Vec::with_capacity(s.chunk_indexes.len());
     for ci in &s.chunk_indexes {
         let start = usize::try_from(ci.chunk_start_offset).unwrap_or(usize::MAX);
@@ -213,11 +219,11 @@ fn from_summary(
     let rosbag2_metadata = s
         .metadata_indexes
         .iter()
+        .rev()
         .filter(|m| m.name == "rosbag2")
         .filter_map(|m| mcap::read::metadata(&data, m).ok())
         .filter_map(|m| m.metadata.get("serialized_metadata").cloned())
-        .filter_map(|text| BagMetadata::parse(&text).ok())
-        .last();
+        .find_map(|text| BagMetadata::parse(&text).ok());
     Ok(OpenedFile {
         path: path.to_path_buf(),
         data,
@@ -289,6 +295,41 @@ fn from_scan(
             .and_then(|t| BagMetadata::parse(&t).ok()),
         recovery: Some(recovery),
     }
+}
+
+/// A file cut before the end of its header: a truncation error, or in recover mode an
+/// empty file (nothing to recover).
+fn cut_before_header(path: &Path, data: &[u8], recover: bool) -> Result<OpenedFile, BagError> {
+    let err = truncated(path, data);
+    if !recover {
+        return Err(err);
+    }
+    let BagError::Truncated { info, .. } = err else {
+        return Err(err);
+    };
+    Ok(OpenedFile {
+        path: path.to_path_buf(),
+        data: Vec::new(),
+        library: String::new(),
+        schemas: BTreeMap::new(),
+        channels: BTreeMap::new(),
+        counts: BTreeMap::new(),
+        bounds: None,
+        blocks: Vec::new(),
+        rosbag2_metadata: None,
+        recovery: Some(FileRecovery {
+            path: path.to_path_buf(),
+            file_len: info.file_len,
+            finished: false,
+            valid_until: info.valid_until,
+            tail_bytes: info.tail_bytes,
+            tail: info.tail,
+            complete_chunks: 0,
+            corrupt_chunks: Vec::new(),
+            messages: 0,
+            orphan_messages: 0,
+        }),
+    })
 }
 
 /// The error for a file that was never finished, saying where it ends.

@@ -191,8 +191,7 @@ impl BagMetadata {
     /// Parses a `metadata.yaml` text (with the `rosbag2_bagfile_information` key) or a
     /// `serialized_metadata` body (without it).
     pub fn parse(text: &str) -> Result<Self, String> {
-        let root: Value =
-            serde_yaml::from_str(text).map_err(|e| format!("not valid YAML: {e}"))?;
+        let root: Value = serde_yaml::from_str(text).map_err(|e| format!("not valid YAML: {e}"))?;
         let body = root.get("rosbag2_bagfile_information").unwrap_or(&root);
         if !body.is_mapping() {
             return Err("no rosbag2_bagfile_information mapping".into());
@@ -393,10 +392,7 @@ mod tests {
     fn yaml_round_trip() {
         let m = sample();
         assert_eq!(BagMetadata::parse(&m.to_yaml()).unwrap(), m);
-        assert_eq!(
-            BagMetadata::parse(&m.to_serialized_metadata()).unwrap(),
-            m
-        );
+        assert_eq!(BagMetadata::parse(&m.to_serialized_metadata()).unwrap(), m);
         let empty = BagMetadata {
             topics: vec![],
             files: vec![],

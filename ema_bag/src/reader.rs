@@ -144,7 +144,10 @@ impl BagReader {
         let mut files = Vec::with_capacity(opened.len());
         let mut bounds: Option<(u64, u64)> = None;
         let mut recoveries = Vec::new();
-        let library = opened.first().map(|f| f.library.clone()).unwrap_or_default();
+        let library = opened
+            .first()
+            .map(|f| f.library.clone())
+            .unwrap_or_default();
         for f in opened {
             let mut channel_topic = HashMap::new();
             for (id, ch) in &f.channels {
@@ -294,21 +297,16 @@ fn topic_of(
     ch: &mcap::records::Channel,
     dir_metadata: Option<&BagMetadata>,
 ) -> Result<TopicSummary, BagError> {
-    let foreign = |what: &'static str, found: String, expected: &'static str| {
-        BagError::ForeignEncoding {
+    let foreign =
+        |what: &'static str, found: String, expected: &'static str| BagError::ForeignEncoding {
             path: f.path.clone(),
             topic: ch.topic.clone(),
             what,
             found,
             expected,
-        }
-    };
+        };
     if ch.message_encoding != "cdr" {
-        return Err(foreign(
-            "message",
-            ch.message_encoding.clone(),
-            "\"cdr\"",
-        ));
+        return Err(foreign("message", ch.message_encoding.clone(), "\"cdr\""));
     }
     let schema = f
         .schemas

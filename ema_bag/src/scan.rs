@@ -4,6 +4,7 @@
 //! complete chunks of a file that was never finished (recover mode), and to
 //! say where a truncated file ends.
 
+use std::borrow::Cow;
 use std::collections::BTreeMap;
 
 use mcap::records::{op, Channel, ChunkHeader, Record};
@@ -133,6 +134,10 @@ pub(crate) enum ChunkFault {
 /// Decodes a Chunk record's body: checks its sizes, decompresses it, verifies its CRC
 /// (when the writer stored one) and parses every record in it. Nothing is returned
 /// unless the whole chunk is good.
+///
+/// Decompression and record framing are done here rather than by the `mcap` crate's
+/// chunk reader, whose buffers follow the lengths claimed by the data: a corrupt
+/// length inside a chunk made it try to allocate petabytes (an abort, not an error).
 pub(crate) fn decode_chunk(body: &[u8]) -> Result<DecodedChunk, ChunkFault> {
     let (header, data) = match mcap::read::parse_record(op::CHUNK, body) {
         Ok(Record::Chunk { header, data }) => (header, data),
@@ -140,11 +145,50 @@ pub(crate) fn decode_chunk(body: &[u8]) -> Result<DecodedChunk, ChunkFault> {
         Err(e) => return Err(ChunkFault::Corrupt(format!("unparsable chunk header: {e}"))),
     };
     check_chunk_header(&header, data.len())?;
+    let size = header.uncompressed_size as usize;
+    let records: Cow<'_, [u8]> = if header.compression.is_empty() {
+        data
+    } else {
+        let out = zstd::bulk::decompress(&data, size)
+            .map_err(|e| ChunkFault::Corrupt(format!("zstd decompression failed: {e}")))?;
+        if out.len() != size {
+            return Err(ChunkFault::Corrupt(format!(
+                "chunk decompresses to {} bytes, its header says {size}",
+                out.len()
+            )));
+        }
+        Cow::Owned(out)
+    };
+    if header.uncompressed_crc != 0 {
+        let crc = crc32fast::hash(&records);
+        if crc != header.uncompressed_crc {
+            return Err(ChunkFault::Corrupt(format!(
+                "CRC mismatch: stored {:08x}, computed {crc:08x}",
+                header.uncompressed_crc
+            )));
+        }
+    }
     let mut out = DecodedChunk::default();
-    let reader = mcap::read::ChunkReader::new(header, &data)
-        .map_err(|e| ChunkFault::Corrupt(e.to_string()))?;
-    for record in reader {
-        match record.map_err(|e| ChunkFault::Corrupt(e.to_string()))? {
+    let mut pos = 0;
+    while pos < records.len() {
+        let frame = match frame_at(&records, pos) {
+            FrameAt::Frame(f) => f,
+            FrameAt::End => break,
+            FrameAt::Incomplete { start, desc } => {
+                return Err(ChunkFault::Corrupt(format!(
+                    "{desc} at byte {start} of the decompressed chunk"
+                )))
+            }
+        };
+        pos = frame.end;
+        if !matches!(frame.op, op::SCHEMA | op::CHANNEL | op::MESSAGE) {
+            continue;
+        }
+        let record = mcap::read::parse_record(frame.op, &records[frame.body_start..frame.end])
+            .map_err(|e| {
+                ChunkFault::Corrupt(format!("unparsable {} record: {e}", op_name(frame.op)))
+            })?;
+        match record {
             Record::Schema { header, data } => out.schemas.push((
                 header.id,
                 SchemaRec {

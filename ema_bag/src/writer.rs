@@ -444,7 +444,8 @@ impl BagWriter {
             .into_inner()
             .into_inner()
             .map_err(|e| BagError::io(&self.mcap_path, e.into_error()))?;
-        file.sync_all().map_err(|e| BagError::io(&self.mcap_path, e))?;
+        file.sync_all()
+            .map_err(|e| BagError::io(&self.mcap_path, e))?;
         let metadata_path = self.dir.join("metadata.yaml");
         write_atomically(&metadata_path, metadata.to_yaml().as_bytes())?;
         let summary = BagSummary {

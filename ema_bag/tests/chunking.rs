@@ -66,7 +66,11 @@ fn chunks_close_by_size() {
     assert!(chunks.len() >= 10, "{} chunks", chunks.len());
     for ch in &chunks {
         // At most 4 messages of ~1 KiB, plus the schema and channel in the first one.
-        assert!(ch.uncompressed_size <= 4096 + 1100 + 1024, "{}", ch.uncompressed_size);
+        assert!(
+            ch.uncompressed_size <= 4096 + 1100 + 1024,
+            "{}",
+            ch.uncompressed_size
+        );
     }
 }
 
@@ -75,7 +79,9 @@ fn flush_if_due_closes_by_wall_time_and_the_chunk_is_on_disk() {
     let tmp = TempDir::new("flush_due");
     let dir = tmp.join("c");
     let mut w = BagWriter::create(&dir, WriterOptions::default()).unwrap();
-    let a = w.add_topic(float64_topic("/a", QosProfile::default())).unwrap();
+    let a = w
+        .add_topic(float64_topic("/a", QosProfile::default()))
+        .unwrap();
     w.write(a, T0, T0, &float64_cdr(1.5)).unwrap();
     // Nothing closed yet: the recovered file holds no message.
     let r = BagReader::recover(w.mcap_path()).unwrap();
@@ -83,7 +89,10 @@ fn flush_if_due_closes_by_wall_time_and_the_chunk_is_on_disk() {
     assert!(!w.flush_if_due(T0 + 999_999_999).unwrap());
     assert!(!w.flush_if_due(T0 - 5).unwrap(), "a clock behind the chunk");
     assert!(w.flush_if_due(T0 + 1_000_000_000).unwrap());
-    assert!(!w.flush_if_due(T0 + 5_000_000_000).unwrap(), "no open chunk");
+    assert!(
+        !w.flush_if_due(T0 + 5_000_000_000).unwrap(),
+        "no open chunk"
+    );
     // The closed chunk is in the file while the writer is still open.
     let r = BagReader::recover(w.mcap_path()).unwrap();
     let got = read_all(&r);
@@ -108,7 +117,9 @@ fn flush_if_stale_uses_the_monotonic_clock() {
         ..WriterOptions::default()
     };
     let mut w = BagWriter::create(&dir, opts).unwrap();
-    let a = w.add_topic(float64_topic("/a", QosProfile::default())).unwrap();
+    let a = w
+        .add_topic(float64_topic("/a", QosProfile::default()))
+        .unwrap();
     assert!(!w.flush_if_stale().unwrap(), "no message yet");
     w.write(a, 5, 5, &float64_cdr(0.0)).unwrap();
     std::thread::sleep(std::time::Duration::from_millis(40));

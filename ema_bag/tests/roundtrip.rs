@@ -27,12 +27,19 @@ fn round_trip_zstd_and_uncompressed() {
         assert_eq!(summary.metadata_path, dir.join("metadata.yaml"));
         assert_eq!(summary.start_time_ns, Some(T0));
         assert_eq!(summary.end_time_ns, Some(T0 + 699 * 5_000_000 + 2_500_000));
-        assert!(summary.chunk_count >= 4, "3.5 s of log time: {}", summary.chunk_count);
+        assert!(
+            summary.chunk_count >= 4,
+            "3.5 s of log time: {}",
+            summary.chunk_count
+        );
 
         let r = BagReader::open(&dir).unwrap();
         let got = read_all(&r);
         assert_eq!(got.len(), expected.len());
-        assert_eq!(got, expected, "{compression:?}: same messages in log-time order");
+        assert_eq!(
+            got, expected,
+            "{compression:?}: same messages in log-time order"
+        );
         assert_eq!(r.message_count(), 2100);
         assert_eq!(r.start_time_ns(), summary.start_time_ns);
         assert_eq!(r.end_time_ns(), summary.end_time_ns);
@@ -137,7 +144,9 @@ fn mcap_structure_is_rosbag2s() {
     let mut seqs: std::collections::BTreeMap<String, Vec<u32>> = Default::default();
     for m in mcap::MessageStream::new(&bytes).unwrap() {
         let m = m.unwrap();
-        seqs.entry(m.channel.topic.clone()).or_default().push(m.sequence);
+        seqs.entry(m.channel.topic.clone())
+            .or_default()
+            .push(m.sequence);
     }
     for (topic, s) in seqs {
         assert_eq!(s, (1..=300).collect::<Vec<u32>>(), "{topic}");
@@ -149,7 +158,9 @@ fn out_of_order_writes_are_read_in_log_time_order() {
     let tmp = TempDir::new("ooo");
     let dir = tmp.join("o");
     let mut w = BagWriter::create(&dir, WriterOptions::default()).unwrap();
-    let a = w.add_topic(float64_topic("/a", QosProfile::default())).unwrap();
+    let a = w
+        .add_topic(float64_topic("/a", QosProfile::default()))
+        .unwrap();
     // Times jump back and forth, across chunk boundaries (0.9 s apart).
     let times: Vec<u64> = (0..40u64)
         .map(|i| T0 + (i * 7919 % 40) * 300_000_000)
@@ -210,7 +221,8 @@ fn empty_bag_is_valid() {
     let tmp = TempDir::new("empty");
     let dir = tmp.join("e");
     let mut w = BagWriter::create(&dir, WriterOptions::default()).unwrap();
-    w.add_topic(float64_topic("/a", QosProfile::default())).unwrap();
+    w.add_topic(float64_topic("/a", QosProfile::default()))
+        .unwrap();
     let s = w.finish().unwrap();
     assert_eq!((s.message_count, s.start_time_ns), (0, None));
     let r = BagReader::open(&dir).unwrap();
@@ -226,7 +238,9 @@ fn writer_rejects_bad_input() {
     let tmp = TempDir::new("bad");
     let dir = tmp.join("x");
     let mut w = BagWriter::create(&dir, WriterOptions::default()).unwrap();
-    let a = w.add_topic(float64_topic("/a", QosProfile::default())).unwrap();
+    let a = w
+        .add_topic(float64_topic("/a", QosProfile::default()))
+        .unwrap();
     assert!(matches!(
         w.add_topic(float64_topic("/a", QosProfile::default())),
         Err(BagError::DuplicateTopic { .. })

@@ -51,9 +51,21 @@ fn truncated_files_give_a_typed_error_and_recover_their_complete_chunks() {
     let (full, expected) = finished_bag(&tmp, ChunkCompression::Zstd);
     let chunks = chunk_indexes(&full);
     assert!(chunks.len() >= 4);
-    let mut cuts = vec![0, 3, 8, 12, 20, full.len() - 1, full.len() - 8, full.len() - 40];
+    let mut cuts = vec![
+        0,
+        3,
+        8,
+        12,
+        20,
+        full.len() - 1,
+        full.len() - 8,
+        full.len() - 40,
+    ];
     for c in &chunks {
-        let (s, e) = (c.chunk_start_offset as usize, (c.chunk_start_offset + c.chunk_length) as usize);
+        let (s, e) = (
+            c.chunk_start_offset as usize,
+            (c.chunk_start_offset + c.chunk_length) as usize,
+        );
         cuts.extend([s, s + 5, s + 9, (s + e) / 2, e - 1, e, e + 3]);
     }
     cuts.extend((0..full.len()).step_by(997));
@@ -67,17 +79,15 @@ fn truncated_files_give_a_typed_error_and_recover_their_complete_chunks() {
                 assert!(info.valid_until <= info.file_len);
                 assert_eq!(info.tail_bytes, info.file_len - info.valid_until);
                 let text = BagError::Truncated { path: p, info }.to_string();
-                assert!(text.contains("truncated") && text.contains("cut.mcap"), "{text}");
+                assert!(
+                    text.contains("truncated") && text.contains("cut.mcap"),
+                    "{text}"
+                );
             }
             Err(e) => panic!("cut at {cut}: expected Truncated, got {e}"),
             Ok(_) => panic!("cut at {cut}: opened a truncated file"),
         }
-        if cut < 8 {
-            assert!(BagReader::recover(&path).is_err(), "nothing to recover at {cut}");
-            continue;
-        }
-        let r = BagReader::recover(&path)
-            .unwrap_or_else(|e| panic!("recover at cut {cut}: {e}"));
+        let r = BagReader::recover(&path).unwrap_or_else(|e| panic!("recover at cut {cut}: {e}"));
         let got = read_all(&r);
         let want = messages_of_complete_chunks(&full, cut);
         assert_eq!(got.len(), want.len(), "cut at {cut}");
@@ -123,7 +133,10 @@ fn a_corrupt_chunk_is_an_error_and_recover_skips_it() {
         for m in r.messages() {
             match m {
                 Ok(m) => {
-                    assert!(m.log_time_ns <= first_chunk_end, "a message past the bad chunk");
+                    assert!(
+                        m.log_time_ns <= first_chunk_end,
+                        "a message past the bad chunk"
+                    );
                     good += 1;
                 }
                 Err(e) => error = Some(e),
@@ -152,23 +165,36 @@ fn a_corrupt_chunk_is_an_error_and_recover_skips_it() {
 #[test]
 fn damaged_files_never_panic() {
     let tmp = TempDir::new("fuzz");
-    let dir = tmp.join("small");
-    let opts = WriterOptions {
-        chunk_max_duration_ns: 50_000_000,
-        ..WriterOptions::default()
-    };
-    let (w, _, _) = write_three_topics(&dir, opts, 40, 5_000_000);
-    let s = w.finish().unwrap();
-    let full = std::fs::read(s.mcap_path).unwrap();
+    let bags: Vec<Vec<u8>> = [ChunkCompression::Zstd, ChunkCompression::None]
+        .into_iter()
+        .enumerate()
+        .map(|(i, compression)| {
+            let opts = WriterOptions {
+                chunk_max_duration_ns: 50_000_000,
+                compression,
+                ..WriterOptions::default()
+            };
+            let dir = tmp.join(&format!("small{i}"));
+            let (w, _, _) = write_three_topics(&dir, opts, 40, 5_000_000);
+            std::fs::read(w.finish().unwrap().mcap_path).unwrap()
+        })
+        .collect();
     let path = tmp.join("f.mcap");
     let mut seed: u64 = 0x9e37_79b9_7f4a_7c15;
     let mut exercised = 0;
-    for _ in 0..1500 {
-        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-        let mut bad = full.clone();
+    // EMA_BAG_FUZZ_ITERS raises the count for a longer local run.
+    let iters: usize = std::env::var("EMA_BAG_FUZZ_ITERS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(1500);
+    for _ in 0..iters {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        let mut bad = bags[(seed >> 7) as usize % 2].clone();
         let pos = (seed >> 33) as usize % bad.len();
         bad[pos] = (seed >> 13) as u8;
-        if seed % 3 == 0 {
+        if seed.is_multiple_of(3) {
             bad.truncate(pos.max(1));
         }
         write_file(&path, &bad);

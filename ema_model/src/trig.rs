@@ -52,6 +52,49 @@ impl Phasor {
     }
 }
 
+/// Integer powers of one phasor from a shared table of repeated squares
+/// `z^(2^k)`: each power is the product over its set bits, so several
+/// harmonics of one angle cost one table (a few squarings) plus a product
+/// per set bit.
+#[derive(Debug, Clone, Copy)]
+pub struct PowerTable {
+    sq: [Phasor; 16],
+}
+
+impl PowerTable {
+    /// Squares of `z` up to `z^(2^(bits−1))` (`bits ≤ 16`).
+    #[inline]
+    pub fn new(z: Phasor, bits: u32) -> Self {
+        let mut sq = [Phasor { c: 1.0, s: 0.0 }; 16];
+        sq[0] = z;
+        for k in 1..bits.min(16) as usize {
+            sq[k] = sq[k - 1].mul(sq[k - 1]);
+        }
+        Self { sq }
+    }
+
+    /// Bits needed for exponents up to `n`.
+    pub fn bits_for(n: u32) -> u32 {
+        32 - n.leading_zeros()
+    }
+
+    /// `z^n` for `n < 2^bits` of the table.
+    #[inline]
+    pub fn pow(&self, n: u32) -> Phasor {
+        let mut r = Phasor { c: 1.0, s: 0.0 };
+        let mut m = n;
+        let mut k = 0;
+        while m != 0 {
+            if m & 1 == 1 {
+                r = r.mul(self.sq[k]);
+            }
+            m >>= 1;
+            k += 1;
+        }
+        r
+    }
+}
+
 /// `e^{jδ}` for any `δ`; fast for small reduced angles.
 #[inline]
 pub fn small_rotation(delta: f64) -> Phasor {

@@ -2,23 +2,61 @@
 //! `ema_msgs::registry` can hash (messages, services and their
 //! `_Request` / `_Response` / `_Event` parts). Used by `tests/test_msgs.py`.
 //!
-//! `cargo run --release -p ema_msgs --example type_hashes`
+//! With `--schemas`, prints `{type_name: ros2msg schema text}` for every
+//! registry definition instead.
+//!
+//! `cargo run --release -p ema_msgs --example type_hashes [-- --schemas]`
 
 use std::process::ExitCode;
 
-use ema_msgs::registry;
+use ema_msgs::registry::{self, RegistryError};
 
-fn main() -> ExitCode {
-    let mut entries = Vec::new();
-    for name in registry::hashable_type_names() {
-        match registry::type_hash(&name) {
-            Ok(hash) => entries.push(format!("  \"{name}\": \"{hash}\"")),
-            Err(e) => {
-                eprintln!("type_hashes: {e}");
-                return ExitCode::FAILURE;
-            }
+/// A JSON string literal.
+fn json(s: &str) -> String {
+    let mut out = String::from('"');
+    for c in s.chars() {
+        match c {
+            '"' => out.push_str("\\\""),
+            '\\' => out.push_str("\\\\"),
+            '\n' => out.push_str("\\n"),
+            c if u32::from(c) < 0x20 => out.push_str(&format!("\\u{:04x}", u32::from(c))),
+            c => out.push(c),
         }
     }
-    println!("{{\n{}\n}}", entries.join(",\n"));
-    ExitCode::SUCCESS
+    out.push('"');
+    out
+}
+
+fn entries(schemas: bool) -> Result<Vec<String>, RegistryError> {
+    if schemas {
+        registry::type_names()
+            .map(|name| Ok(format!("  {}: {}", json(name), json(&registry::ros2msg_schema(name)?))))
+            .collect()
+    } else {
+        registry::hashable_type_names()
+            .iter()
+            .map(|name| Ok(format!("  {}: {}", json(name), json(&registry::type_hash(name)?))))
+            .collect()
+    }
+}
+
+fn main() -> ExitCode {
+    let schemas = match std::env::args().nth(1).as_deref() {
+        None => false,
+        Some("--schemas") => true,
+        Some(other) => {
+            eprintln!("type_hashes: unknown argument `{other}` (only --schemas)");
+            return ExitCode::from(2);
+        }
+    };
+    match entries(schemas) {
+        Ok(lines) => {
+            println!("{{\n{}\n}}", lines.join(",\n"));
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("type_hashes: {e}");
+            ExitCode::FAILURE
+        }
+    }
 }

@@ -8,7 +8,7 @@ ema_twin:
   ros__parameters:
     sim:
       ts: 1.0e-4            # control sample time Ts [s] (Table 4)
-      substeps: 2           # plant steps per Ts, h = Ts/substeps (see `ema_twin converge`)
+      substeps: 1           # plant steps per Ts, h = Ts/substeps (see `ema_twin converge`)
       seed: 1               # seed of every random stream
     motor:                  # Table 3
       l: 0.015              # phase inductance [H]
@@ -91,7 +91,7 @@ ema_twin:
       osm_threshold: 0.0175 # [rad/s] (seed)
       osm_count: 250        # (seed)
       osm_filter: lowpass   # none | lowpass [A17]
-      osm_filter_hz: 2.0    # [Hz] [A17]
+      osm_filter_hz: 0.3    # [Hz] [A17] (see docs/model.md: no false alarm in the Table 2 hold and 100 N m steps)
       over_current_threshold: 4.4
       over_current_count: 50
       currents_sum_threshold: 0.5

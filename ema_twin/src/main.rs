@@ -1,1 +1,28 @@
-fn main() {}
+//! `ema_twin`: the EMA digital twin's ROS 2 node and offline analyses.
+
+mod cli;
+mod config;
+mod offline;
+mod plots;
+mod progress;
+
+use clap::Parser;
+use cli::{Cli, Command};
+
+fn main() {
+    let cli = Cli::parse();
+    let res = match &cli.command {
+        Command::Transient { common, args } => offline::transient::run(common, args),
+        Command::Hold { common, t_end, loads } => offline::hold::run(common, *t_end, *loads),
+        Command::Converge {
+            common,
+            max_substeps,
+            tolerance,
+        } => offline::converge::run(common, *max_substeps, *tolerance),
+        Command::Bench { common, repeat } => offline::bench::run(common, *repeat),
+    };
+    if let Err(e) = res {
+        eprintln!("ema_twin: error: {e}");
+        std::process::exit(2);
+    }
+}

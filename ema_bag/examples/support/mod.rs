@@ -54,7 +54,7 @@ impl Writer {
         Writer(CDR_LE.to_vec())
     }
     fn align(&mut self, n: usize) {
-        while (self.0.len() - 4) % n != 0 {
+        while !(self.0.len() - 4).is_multiple_of(n) {
             self.0.push(0);
         }
     }
@@ -120,7 +120,7 @@ impl<'a> Reader<'a> {
         }
     }
     fn take(&mut self, n: usize, align: usize) -> Result<&'a [u8], String> {
-        while (self.pos - 4) % align != 0 {
+        while !(self.pos - 4).is_multiple_of(align) {
             self.pos += 1;
         }
         let end = self.pos.checked_add(n).ok_or("overflow")?;

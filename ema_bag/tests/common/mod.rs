@@ -14,10 +14,7 @@ impl TempDir {
     pub fn new(tag: &str) -> Self {
         static N: AtomicU64 = AtomicU64::new(0);
         let n = N.fetch_add(1, Ordering::Relaxed);
-        let p = std::env::temp_dir().join(format!(
-            "ema_bag_test_{}_{tag}_{n}",
-            std::process::id()
-        ));
+        let p = std::env::temp_dir().join(format!("ema_bag_test_{}_{tag}_{n}", std::process::id()));
         let _ = std::fs::remove_dir_all(&p);
         std::fs::create_dir_all(&p).unwrap();
         TempDir(p)
@@ -104,7 +101,9 @@ pub fn write_three_topics(
     period_ns: u64,
 ) -> (BagWriter, Vec<Expected>, [TopicId; 3]) {
     let mut w = BagWriter::create(dir, opts).unwrap();
-    let a = w.add_topic(float64_topic("/a", QosProfile::reliable(10))).unwrap();
+    let a = w
+        .add_topic(float64_topic("/a", QosProfile::reliable(10)))
+        .unwrap();
     let b = w
         .add_topic(float64_topic("/b", QosProfile::best_effort(3)))
         .unwrap();

@@ -1,6 +1,16 @@
 //! PI regulator in the §4.1 form:
-//! `u = Kp e + Ki z`, `y = sat(u, ±Umax)`, `dz/dt = e + Kaw (y − u)`,
-//! with `z` integrated by forward Euler at `Ts`.
+//! `u = Kp e + Ki z`, `y = sat(u, ±Umax)`, `dz/dt = e + Kaw (y − u)`.
+//!
+//! # Discretisation
+//! Unsaturated, `dz/dt = e` and `z` advances by forward Euler, `z += Ts e`.
+//! Saturated at `y = Y`, the back-calculation makes `z` a first-order lag
+//! `dz/dt = −a z + e + Kaw (Y − Kp e)` with `a = Kaw Ki`, whose time constant
+//! is far below `Ts` with the Table 4 gains (`a Ts` = 7.6 for the position
+//! PI and 61.5 for the current PIs): forward Euler would be unstable there
+//! (the growth factor `1 − a Ts` is below −1, a Nyquist-rate limit cycle
+//! that diverges). So that branch is integrated exactly over `Ts` with `e`
+//! and `Y` held: `z₁ = z∞ + (z₀ − z∞) e^{−a Ts}`, `z∞ = (e + Kaw (Y − Kp e))/a`,
+//! i.e. `u` relaxes to `Y + e/Kaw`, the back-calculation equilibrium.
 
 use crate::params::PiParams;
 
@@ -12,6 +22,8 @@ pub struct Pi {
     kaw: f64,
     limit: f64,
     ts: f64,
+    /// `e^{−Kaw Ki Ts}`.
+    aw_decay: f64,
     /// Integrator state `z` [in·s].
     pub z: f64,
 }
@@ -25,6 +37,7 @@ impl Pi {
             kaw: p.kaw,
             limit: p.limit,
             ts,
+            aw_decay: (-p.kaw * p.ki * ts).exp(),
             z: 0.0,
         }
     }
@@ -40,11 +53,17 @@ impl Pi {
         self.limit
     }
 
-    /// Integrator update with the error `e`, the unsaturated `u` and the
-    /// finally applied `y`: `z += Ts (e + Kaw (y − u))`.
+    /// Integrator update over one sample with the error `e`, the
+    /// unsaturated `u` and the finally applied `y` (see the module doc).
     #[inline]
     pub fn integrate(&mut self, e: f64, u: f64, y: f64) {
-        self.z += self.ts * (e + self.kaw * (y - u));
+        let a = self.kaw * self.ki;
+        if y == u || a * self.ts < 1e-9 {
+            self.z += self.ts * (e + self.kaw * (y - u));
+        } else {
+            let z_inf = (e + self.kaw * (y - self.kp * e)) / a;
+            self.z = z_inf + (self.z - z_inf) * self.aw_decay;
+        }
     }
 
     /// One step with the regulator's own saturation: returns `y`.
@@ -81,5 +100,21 @@ mod tests {
         // At equilibrium of the windup: e + Kaw (y − u) = 0 → u = y + e/Kaw.
         let u = pi.raw(10.0);
         assert!((u - (1.0 + 10.0)).abs() < 1e-6, "{u}");
+    }
+
+    #[test]
+    fn table4_current_pi_stays_stable_in_saturation() {
+        // Ki Kaw Ts = 61.5: forward Euler would diverge; the exact branch
+        // settles at u = Y + e/Kaw and recovers as soon as e reverses.
+        let p = crate::params::ControlParams::default().current;
+        let mut pi = Pi::new(&p, 1e-4);
+        for k in 0..10_000 {
+            let e = if k % 2 == 0 { 20.0 } else { 15.0 };
+            let y = pi.step(e);
+            assert!(y.is_finite() && y.abs() <= 28.0);
+            assert!(pi.raw(e).abs() < 28.0 + 20.0 / 150.0 + 30.0, "bounded");
+        }
+        let y = pi.step(-1.0);
+        assert!(y < 28.0, "leaves saturation when the error reverses");
     }
 }

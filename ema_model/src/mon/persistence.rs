@@ -6,10 +6,11 @@
 use crate::params::PersistenceRule;
 
 /// Persistence state: symptom time accumulated [ns].
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Persistence {
     rule: PersistenceRule,
     ts_ns: u64,
+    inv_ts_ns: f64,
     limit_ns: u64,
     acc_ns: u64,
     confirmed: bool,
@@ -21,6 +22,7 @@ impl Persistence {
         Self {
             rule,
             ts_ns: ts_ns.max(1),
+            inv_ts_ns: 1.0 / ts_ns.max(1) as f64,
             limit_ns: count as u64 * ts_ns.max(1),
             acc_ns: 0,
             confirmed: false,
@@ -47,9 +49,15 @@ impl Persistence {
         false
     }
 
-    /// Counter in samples of `Ts`.
+    /// Counter in samples of `Ts`: `⌊elapsed / Ts⌋` (by a float product:
+    /// the +0.5 ns keeps exact multiples exact; no 64-bit division in the
+    /// 10 kHz loop).
+    #[inline]
     pub fn counter(&self) -> u32 {
-        (self.acc_ns / self.ts_ns).min(u32::MAX as u64) as u32
+        if self.acc_ns == 0 {
+            return 0;
+        }
+        ((self.acc_ns as f64 + 0.5) * self.inv_ts_ns).min(u32::MAX as f64) as u32
     }
 
     /// Count at which the fault is confirmed.

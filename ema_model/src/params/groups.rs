@@ -10,7 +10,7 @@ pub struct SimParams {
     /// Digital control sample time `Ts` of every lane [s]. Default 1e-4 (Table 4).
     pub ts: f64,
     /// Plant sub-steps per control period, `h = Ts / substeps` [-].
-    /// Default 2, justified by `ema_twin converge` (docs/model.md).
+    /// Default 1, justified by `ema_twin converge` (docs/model.md).
     pub substeps: u32,
     /// Seed of every random stream (load noise, sensor errors, random
     /// hardover) [-]. Default 1.
@@ -21,7 +21,7 @@ impl Default for SimParams {
     fn default() -> Self {
         Self {
             ts: 1e-4,
-            substeps: 2,
+            substeps: 1,
             seed: 1,
         }
     }
@@ -500,8 +500,12 @@ pub struct MonitorParams {
     pub osm_count: u32,
     /// OSM speed filter `[A17]`. Default `lowpass`.
     pub osm_filter: OsmFilter,
-    /// OSM low-pass cut-off `f_osm` `[A17]` [Hz]. Default 2, chosen by
-    /// `ema_twin hold` (no false alarm over 10 s of full Table 2 loads).
+    /// OSM low-pass cut-off `f_osm` `[A17]` [Hz]. Default 0.3: the highest
+    /// cut-off tried (3, 2, 1, 0.5, 0.3 Hz) with no confirmed monitor over a
+    /// 10 s hold under the full Table 2 loads *and* over ±100 N·m load steps
+    /// at +θomax (`ema_twin hold --load-step`); 2 Hz already passes the hold
+    /// but trips on the load step, whose position recovery moves the motor
+    /// faster than 1°/s output-referred for ~0.2 s.
     pub osm_filter_hz: f64,
     /// Over-current threshold on `|iq,MON|` `[A15]` [A]. Default 4.4.
     pub over_current_threshold: f64,
@@ -532,7 +536,7 @@ impl Default for MonitorParams {
             osm_threshold: 0.0175,
             osm_count: 250,
             osm_filter: OsmFilter::Lowpass,
-            osm_filter_hz: 2.0,
+            osm_filter_hz: 0.3,
             over_current_threshold: 4.4,
             over_current_count: 50,
             currents_sum_threshold: 0.5,

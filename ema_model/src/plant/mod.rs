@@ -28,7 +28,7 @@ pub mod pmsm;
 pub mod thermal;
 
 use crate::params::{ModelParams, MotorParams};
-use crate::trig::Phasor;
+use crate::trig::{Phasor, PowerTable};
 pub use brakes::Brakes;
 pub use loads::Loads;
 pub use pmsm::Currents;
@@ -96,9 +96,8 @@ struct Consts {
     r_th: f64,
     t_amb: f64,
     thermal_decay: f64,
-    /// Cogging harmonics sorted by index: (amplitude, index step from the
-    /// previous term, e^{jφ}).
-    cogging: Vec<(f64, u32, Phasor)>,
+    /// Cogging harmonics.
+    cogging: Cogging,
 }
 
 /// Per-control-period input of the plant (zero-order hold).
@@ -184,7 +183,7 @@ impl Plant {
             r_th: p.thermal.r_th,
             t_amb: p.thermal.t_amb,
             thermal_decay: (-p.sim.ts / (p.thermal.r_th * p.thermal.c_th)).exp(),
-            cogging: cogging_terms(m),
+            cogging: Cogging::new(m),
         };
         Self {
             c,
@@ -255,7 +254,7 @@ impl Plant {
     /// `sin_cos` and integer powers of `e^{jθm}`.
     #[inline]
     pub fn cogging_torque(&self, theta_m: f64) -> f64 {
-        cogging(&self.c.cogging, Phasor::new(theta_m))
+        self.c.cogging.torque(Phasor::new(theta_m))
     }
 
     /// Advances one control period `Ts` (N sub-steps) with the input held.
@@ -347,10 +346,10 @@ impl Plant {
         };
 
         // Motor shaft kick.
-        let t_cog = if c.cogging.is_empty() {
+        let t_cog = if c.cogging.terms.is_empty() {
             0.0
         } else {
-            cogging(&c.cogging, z_m0.rotated(thm - theta_m0))
+            c.cogging.torque(z_m0.rotated(thm - theta_m0))
         };
         let (brake_spring, c_brake) = if self.brakes.engaged {
             (c.k_b * (thm - self.brakes.theta_lock), c.d_b)
@@ -388,34 +387,45 @@ impl Plant {
     }
 }
 
-/// Cogging terms sorted by index, each with the index step from the
-/// previous term, so `e^{j n_i θ}` is one product from `e^{j n_{i−1} θ}`.
-fn cogging_terms(m: &MotorParams) -> Vec<(f64, u32, Phasor)> {
-    let mut t: Vec<(f64, u32, f64)> = (0..m.cogging_amplitudes.len())
-        .filter(|&i| m.cogging_amplitudes[i] != 0.0)
-        .map(|i| (m.cogging_amplitudes[i], m.cogging_indices[i], m.cogging_phases[i]))
-        .collect();
-    t.sort_by_key(|x| x.1);
-    let mut prev = 0;
-    t.into_iter()
-        .map(|(a, n, ph)| {
-            let step = n - prev;
-            prev = n;
-            (a, step, Phasor::new(ph))
-        })
-        .collect()
+/// Cogging / torque disturbance `Tcog = Σ A_i sin(n_i θ + φ_i)` `[A3]`.
+#[derive(Debug, Clone)]
+struct Cogging {
+    /// (amplitude, index, e^{jφ} or None for φ = 0).
+    terms: Vec<(f64, u32, Option<Phasor>)>,
+    bits: u32,
 }
 
-/// `Tcog = Σ A_i sin(n_i θ + φ_i)` from `z = e^{jθ}` [N·m].
-#[inline]
-fn cogging(terms: &[(f64, u32, Phasor)], z: Phasor) -> f64 {
-    let mut zn = Phasor { c: 1.0, s: 0.0 };
-    let mut sum = 0.0;
-    for &(a, step, ph) in terms {
-        zn = zn.mul(z.pow(step));
-        sum += a * zn.mul(ph).s;
+impl Cogging {
+    fn new(m: &MotorParams) -> Self {
+        let terms: Vec<(f64, u32, Option<Phasor>)> = (0..m.cogging_amplitudes.len())
+            .filter(|&i| m.cogging_amplitudes[i] != 0.0)
+            .map(|i| {
+                let ph = m.cogging_phases[i];
+                let z = (ph != 0.0).then(|| Phasor::new(ph));
+                (m.cogging_amplitudes[i], m.cogging_indices[i], z)
+            })
+            .collect();
+        let max = terms.iter().map(|t| t.1).max().unwrap_or(0);
+        Self {
+            terms,
+            bits: PowerTable::bits_for(max),
+        }
     }
-    sum
+
+    /// `Tcog` [N·m] from `z = e^{jθm}`.
+    #[inline]
+    fn torque(&self, z: Phasor) -> f64 {
+        let table = PowerTable::new(z, self.bits);
+        let mut sum = 0.0;
+        for &(a, n, ph) in &self.terms {
+            let zn = table.pow(n);
+            sum += a * match ph {
+                Some(ph) => zn.mul(ph).s,
+                None => zn.s,
+            };
+        }
+        sum
+    }
 }
 
 #[cfg(test)]

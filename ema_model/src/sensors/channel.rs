@@ -62,6 +62,9 @@ impl Channel {
             }
         }
         let ideal = profile == SensorProfile::Ideal;
+        if ideal {
+            bias = 0.0;
+        }
         Self {
             ideal,
             mode,
@@ -80,15 +83,12 @@ impl Channel {
     /// single-turn angle for the once-per-turn nonlinearity.
     #[inline]
     pub fn read(&mut self, x: f64, turn_angle: f64) -> f64 {
-        let mut y = x;
-        if !self.ideal {
-            y += self.bias;
-            if self.nl_amp != 0.0 {
-                y += self.nl_amp * (turn_angle + self.nl_phase).sin();
-            }
-            if self.noise_sigma != 0.0 {
-                y += self.noise_sigma * self.rng.normal();
-            }
+        let mut y = x + self.bias;
+        if self.nl_amp != 0.0 {
+            y += self.nl_amp * (turn_angle + self.nl_phase).sin();
+        }
+        if self.noise_sigma != 0.0 {
+            y += self.noise_sigma * self.rng.normal();
         }
         match self.mode {
             RangeMode::Clip => {
@@ -100,7 +100,10 @@ impl Channel {
             RangeMode::Wrap => {
                 y = wrap_pi(y);
                 if !self.ideal {
-                    y = wrap_pi(round_fast(y * self.inv_q) * self.q);
+                    y = round_fast(y * self.inv_q) * self.q;
+                    if y >= PI {
+                        y -= TAU;
+                    }
                 }
                 y
             }

@@ -1,0 +1,124 @@
+//! Command line of `ema_twin` (clap). Option names are an interface other
+//! tools are written against: keep them.
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use std::path::PathBuf;
+
+/// EMA digital twin: the ROS 2 node (`run`) and the offline analyses.
+#[derive(Debug, Parser)]
+#[command(name = "ema_twin", version, about, long_about = None)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// Options every offline command takes.
+#[derive(Debug, Clone, Args)]
+pub struct Common {
+    /// Parameter file (ROS 2 layout `ema_twin: ros__parameters: ...`);
+    /// default: the embedded `config/default.yaml`.
+    #[arg(long, value_name = "FILE")]
+    pub params: Option<PathBuf>,
+    /// Override one parameter, `key=value` with a dotted key (repeatable).
+    #[arg(short = 'p', value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+    /// Print one JSON object on stdout instead of the readable summary.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// On or off.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum OnOff {
+    /// On.
+    On,
+    /// Off.
+    Off,
+}
+
+/// Loads of a hold.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum HoldLoadsArg {
+    /// The static load only.
+    Static,
+    /// The full Table 2 loads (static, harmonics, random part).
+    Table2,
+}
+
+/// Options of `transient` (also used by sweeps).
+#[derive(Debug, Clone, Args)]
+pub struct TransientArgs {
+    /// BEMF damper fitted.
+    #[arg(long, value_enum)]
+    pub damper: Option<OnOff>,
+    /// Damper resistance Rd [ohm].
+    #[arg(long, value_name = "OHM")]
+    pub rd: Option<f64>,
+    /// Static load Tstatic [N m] (positive pushes toward +theta).
+    #[arg(long, value_name = "NM", allow_negative_numbers = true)]
+    pub tstatic: Option<f64>,
+    /// Held hardover quadrature voltage [V].
+    #[arg(long, value_name = "V", allow_negative_numbers = true)]
+    pub vq: Option<f64>,
+    /// Held hardover direct voltage [V].
+    #[arg(long, value_name = "V", allow_negative_numbers = true)]
+    pub vd: Option<f64>,
+    /// Random hardover (vq, vd uniform in ±Vmax) from this seed.
+    #[arg(long, value_name = "SEED")]
+    pub fault_random: Option<u64>,
+    /// OSM speed filter: none (literal), default, or a cut-off in Hz.
+    #[arg(long, value_name = "none|default|HZ")]
+    pub osm_filter: Option<String>,
+    /// Simulated time after the fault [s].
+    #[arg(long, value_name = "S")]
+    pub t_end: Option<f64>,
+    /// Write the time history as CSV.
+    #[arg(long, value_name = "FILE")]
+    pub csv: Option<PathBuf>,
+    /// Write a PNG plot of θo, ωm, iq and the monitor flags.
+    #[arg(long, value_name = "FILE.png")]
+    pub plot: Option<PathBuf>,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// The §7.3 failure transient from the equilibrium at +θomax.
+    Transient {
+        #[command(flatten)]
+        common: Common,
+        #[command(flatten)]
+        args: TransientArgs,
+    },
+    /// A nominal hold at +θomax under load.
+    Hold {
+        #[command(flatten)]
+        common: Common,
+        /// Simulated time [s].
+        #[arg(long, value_name = "S", default_value_t = 10.0)]
+        t_end: f64,
+        /// Which loads act.
+        #[arg(long, value_enum, default_value_t = HoldLoadsArg::Table2)]
+        loads: HoldLoadsArg,
+    },
+    /// Step-size convergence study of the transient figures, h = Ts/N.
+    Converge {
+        #[command(flatten)]
+        common: Common,
+        /// Largest N (powers of two from 1).
+        #[arg(long, default_value_t = 32)]
+        max_substeps: u32,
+        /// Relative-change tolerance on halving h.
+        #[arg(long, default_value_t = 1e-3)]
+        tolerance: f64,
+    },
+    /// Speed of the model: real-time factor and ns per control step.
+    Bench {
+        #[command(flatten)]
+        common: Common,
+        /// Repetitions of each case (the best is reported).
+        #[arg(long, default_value_t = 5)]
+        repeat: u32,
+    },
+}

@@ -1,0 +1,34 @@
+//! `ema_twin hold`: a nominal hold at +θomax under load.
+
+use super::{fmt_opt, load_config, print_json, OfflineError};
+use crate::cli::{Common, HoldLoadsArg};
+use crate::progress::Progress;
+use ema_model::scenarios::{run_hold, HoldLoads};
+
+/// Runs the command.
+pub fn run(common: &Common, t_end: f64, loads: HoldLoadsArg) -> Result<(), OfflineError> {
+    let cfg = load_config(common)?;
+    if !(t_end.is_finite() && t_end > 0.0 && t_end <= 3600.0) {
+        return Err(OfflineError::Option {
+            option: "--t-end",
+            reason: format!("{t_end} must be in (0, 3600] s"),
+        });
+    }
+    let loads = match loads {
+        HoldLoadsArg::Static => HoldLoads::Static,
+        HoldLoadsArg::Table2 => HoldLoads::Table2,
+    };
+    let mut prog = Progress::new("hold");
+    let r = run_hold(&cfg.model, loads, t_end, &mut prog.callback())?;
+    drop(prog);
+    if common.json {
+        print_json(&serde_json::to_value(&r).expect("serialisable"));
+    } else {
+        println!("hold at theta = {:.4} rad, Tstatic = {} N m, {:.1} s", r.theta_o, r.t_static, r.t_end);
+        println!("  iq mean      {:.4} A (Tstatic/(tau_g kt) = {:.4} A)", r.iq_mean, r.iq_expected);
+        println!("  |pos err|    max {:.3e} rad, at end {:.3e} rad", r.pos_err_max, r.pos_err_end);
+        println!("  OSM value    max {:.4} rad/s", r.osm_value_max);
+        println!("  confirmed    {}   (first at {})", if r.confirmed.is_empty() { "none".into() } else { r.confirmed.join(", ") }, fmt_opt(r.t_fd, 1.0, "s"));
+    }
+    Ok(())
+}

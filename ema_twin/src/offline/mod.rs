@@ -1,0 +1,137 @@
+//! The offline analysis commands: thin wrappers that load the parameters,
+//! call the pure scenario functions of `ema_model::scenarios`, and print,
+//! write CSV and plot.
+
+pub mod bench;
+pub mod converge;
+pub mod hold;
+pub mod transient;
+
+use crate::cli::{Common, OnOff, TransientArgs};
+use crate::config::{self, Config, ConfigError};
+use ema_model::params::{HardoverMode, ModelParams, OsmFilter, ParamError};
+use std::io::Write;
+use thiserror::Error;
+
+/// A failure of an offline command (exit code 2).
+#[derive(Debug, Error)]
+pub enum OfflineError {
+    /// Configuration.
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    /// A bad option value.
+    #[error("option {option}: {reason}")]
+    Option {
+        /// The option.
+        option: &'static str,
+        /// What is wrong.
+        reason: String,
+    },
+    /// Model parameters refused.
+    #[error(transparent)]
+    Param(#[from] ParamError),
+    /// Writing an output.
+    #[error("cannot write {path}: {source}")]
+    Write {
+        /// File.
+        path: String,
+        /// Cause.
+        source: std::io::Error,
+    },
+    /// Plotting.
+    #[error(transparent)]
+    Plot(#[from] crate::plots::PlotError),
+}
+
+/// Loads the configuration of the common options.
+pub fn load_config(c: &Common) -> Result<Config, OfflineError> {
+    let overrides = c
+        .set
+        .iter()
+        .map(|s| config::split_override(s))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(config::load(c.params.as_deref(), &overrides)?)
+}
+
+fn finite(option: &'static str, v: f64) -> Result<f64, OfflineError> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(OfflineError::Option {
+            option,
+            reason: format!("{v} is not finite"),
+        })
+    }
+}
+
+/// Applies the transient options to the parameters and validates them.
+pub fn apply_transient_args(p: &mut ModelParams, a: &TransientArgs) -> Result<(), OfflineError> {
+    if let Some(d) = a.damper {
+        p.inverter.damper_fitted = d == OnOff::On;
+    }
+    if let Some(rd) = a.rd {
+        p.inverter.r_d = finite("--rd", rd)?;
+    }
+    if let Some(t) = a.tstatic {
+        p.load.static_torque = finite("--tstatic", t)?;
+    }
+    if let Some(v) = a.vq {
+        p.scenario.vq_f = finite("--vq", v)?;
+    }
+    if let Some(v) = a.vd {
+        p.scenario.vd_f = finite("--vd", v)?;
+    }
+    if let Some(seed) = a.fault_random {
+        p.scenario.hardover = HardoverMode::Random;
+        p.scenario.hardover_seed = seed;
+    }
+    if let Some(f) = &a.osm_filter {
+        apply_osm_filter(p, f)?;
+    }
+    if let Some(t) = a.t_end {
+        p.scenario.t_end = finite("--t-end", t)?;
+    }
+    p.validate()?;
+    Ok(())
+}
+
+/// `none`, `default` or a cut-off in Hz.
+pub fn apply_osm_filter(p: &mut ModelParams, f: &str) -> Result<(), OfflineError> {
+    match f {
+        "none" => p.monitors.osm_filter = OsmFilter::None,
+        "default" => {
+            let d = ModelParams::default().monitors;
+            p.monitors.osm_filter = OsmFilter::Lowpass;
+            p.monitors.osm_filter_hz = d.osm_filter_hz;
+        }
+        hz => {
+            let v: f64 = hz.parse().map_err(|_| OfflineError::Option {
+                option: "--osm-filter",
+                reason: format!("`{hz}` is not none, default or a frequency in Hz"),
+            })?;
+            if !(v.is_finite() && v > 0.0) {
+                return Err(OfflineError::Option {
+                    option: "--osm-filter",
+                    reason: format!("{v} Hz must be finite and > 0"),
+                });
+            }
+            p.monitors.osm_filter = OsmFilter::Lowpass;
+            p.monitors.osm_filter_hz = v;
+        }
+    }
+    Ok(())
+}
+
+/// Prints a JSON value (one object, one line) on stdout.
+pub fn print_json(v: &serde_json::Value) {
+    let mut out = std::io::stdout().lock();
+    let _ = writeln!(out, "{v}");
+}
+
+/// Formats an optional figure with a unit and a scale (e.g. ms, mrad).
+pub fn fmt_opt(v: Option<f64>, scale: f64, unit: &str) -> String {
+    match v {
+        Some(x) => format!("{:.3} {unit}", x * scale),
+        None => "—".to_string(),
+    }
+}
