@@ -11,6 +11,7 @@
 
 mod support;
 
+use std::io::Write;
 use std::process::ExitCode;
 
 use ema_bag::{BagError, BagReader};
@@ -108,7 +109,7 @@ fn run() -> Result<Value, String> {
 fn main() -> ExitCode {
     match run() {
         Ok(v) => {
-            println!("{v}");
+            let _ = writeln!(std::io::stdout(), "{v}");
             ExitCode::SUCCESS
         }
         Err(e) => {

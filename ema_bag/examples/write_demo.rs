@@ -13,6 +13,7 @@
 
 mod support;
 
+use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -113,14 +114,19 @@ fn run(args: Args) -> Result<(), String> {
                 "frame_id": js.frame_id, "name": js.name, "position": js.position,
                 "velocity": js.velocity, "effort": js.effort}}));
         if args.stall_after.is_some_and(|k| written.len() as u64 >= k) {
-            println!("{}", json!({"dir": args.out, "messages": written}));
+            let _ = writeln!(
+                std::io::stdout(),
+                "{}",
+                json!({"dir": args.out, "messages": written})
+            );
             loop {
                 std::thread::sleep(std::time::Duration::from_secs(3600));
             }
         }
     }
     let summary = bag.finish().map_err(|e| e.to_string())?;
-    println!(
+    let _ = writeln!(
+        std::io::stdout(),
         "{}",
         json!({"dir": args.out, "mcap": summary.mcap_path, "chunks": summary.chunk_count,
             "messages": written})

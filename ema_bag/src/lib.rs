@@ -8,11 +8,14 @@
 //!   SIGKILL loses at most its open chunk.
 //! * [`BagReader`] opens such bags (or any rosbag2 MCAP bag), validates them
 //!   with typed errors ([`BagError`]), lists topics and iterates messages in
-//!   log-time order; [`BagReader::recover`] salvages unfinished files.
+//!   log-time order; [`BagReader::recover`] salvages unfinished files and
+//!   [`repair`] rewrites what it salvages as a new, finished bag.
 //!
 //! Messages are serialized CDR including the 4-byte encapsulation header;
 //! this crate neither serializes nor deserializes them. All times are
 //! nanoseconds (`_ns`).
+
+#![warn(missing_docs)]
 
 mod error;
 mod iter;
@@ -21,6 +24,7 @@ mod mcap_file;
 mod metadata;
 mod qos;
 mod reader;
+mod repair;
 mod scan;
 mod writer;
 
@@ -33,6 +37,7 @@ pub use qos::{
     RmwDuration,
 };
 pub use reader::{BagReader, RecoveryReport, TopicSummary};
+pub use repair::repair;
 pub use writer::{
     BagSummary, BagWriter, ChunkCompression, TopicId, TopicInfo, WriterOptions,
     MAX_CHUNK_DURATION_NS,

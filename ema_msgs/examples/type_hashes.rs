@@ -30,12 +30,24 @@ fn json(s: &str) -> String {
 fn entries(schemas: bool) -> Result<Vec<String>, RegistryError> {
     if schemas {
         registry::type_names()
-            .map(|name| Ok(format!("  {}: {}", json(name), json(&registry::ros2msg_schema(name)?))))
+            .map(|name| {
+                Ok(format!(
+                    "  {}: {}",
+                    json(name),
+                    json(&registry::ros2msg_schema(name)?)
+                ))
+            })
             .collect()
     } else {
         registry::hashable_type_names()
             .iter()
-            .map(|name| Ok(format!("  {}: {}", json(name), json(&registry::type_hash(name)?))))
+            .map(|name| {
+                Ok(format!(
+                    "  {}: {}",
+                    json(name),
+                    json(&registry::type_hash(name)?)
+                ))
+            })
             .collect()
     }
 }

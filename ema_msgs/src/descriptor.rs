@@ -179,7 +179,10 @@ mod tests {
     #[test]
     fn display_spells_msg_types() {
         assert_eq!(<f64 as RosField>::FIELD_TYPE.to_string(), "float64");
-        assert_eq!(<Vec<String> as RosField>::FIELD_TYPE.to_string(), "string[]");
+        assert_eq!(
+            <Vec<String> as RosField>::FIELD_TYPE.to_string(),
+            "string[]"
+        );
         assert_eq!(
             <Vec<Vec<u8>> as RosField>::FIELD_TYPE.to_string(),
             "uint8[][]"

@@ -14,6 +14,8 @@
 //!
 //! No middleware dependency: `ema_ros` puts these types on the wire.
 
+#![warn(missing_docs)]
+
 pub mod descriptor;
 pub mod msg;
 pub mod registry;

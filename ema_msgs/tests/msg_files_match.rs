@@ -184,7 +184,10 @@ fn every_ema_msgs_file_has_a_rust_type_and_is_built() {
             let stem = path.file_stem().unwrap().to_string_lossy().into_owned();
             on_disk.insert(format!("ema_msgs/{kind}/{stem}"));
             let listed = format!("\"{kind}/{stem}.{kind}\"");
-            assert!(cmake.contains(&listed), "CMakeLists.txt does not list {listed}");
+            assert!(
+                cmake.contains(&listed),
+                "CMakeLists.txt does not list {listed}"
+            );
             let type_name = format!("ema_msgs/{kind}/{stem}");
             assert!(
                 registry::definition(&type_name).is_some(),

@@ -36,13 +36,21 @@ fn rate_from(overrides: &[(String, ParameterValue)]) -> Result<f64, String> {
         match (name.as_str(), value) {
             ("rate_hz", ParameterValue::Integer(i)) => rate = *i as f64,
             ("rate_hz", ParameterValue::Double(d)) => rate = *d,
-            ("rate_hz", other) => return Err(format!("parameter rate_hz must be a number, not {other:?}")),
+            ("rate_hz", other) => {
+                return Err(format!("parameter rate_hz must be a number, not {other:?}"))
+            }
             ("use_sim_time", _) => {}
-            (other, _) => return Err(format!("unknown parameter `{other}` (this node has rate_hz)")),
+            (other, _) => {
+                return Err(format!(
+                    "unknown parameter `{other}` (this node has rate_hz)"
+                ))
+            }
         }
     }
     if !(rate.is_finite() && rate > 0.0 && rate <= 10_000.0) {
-        return Err(format!("parameter rate_hz = {rate} is out of range (0, 10000]"));
+        return Err(format!(
+            "parameter rate_hz = {rate} is out of range (0, 10000]"
+        ));
     }
     Ok(rate)
 }
@@ -61,7 +69,8 @@ fn run() -> Result<(), Box<dyn Error>> {
     let mut ros = RosNode::new(&context, names, node_options(&declared))?;
     let joints = ros.publisher::<JointState>("joint_states", &qos::reliable(qos::DEFAULT_DEPTH))?;
     let echo = ros.publisher::<Float64>("echo", &qos::reliable(qos::DEFAULT_DEPTH))?;
-    let commands = ros.subscription::<Float64>("ema/flap_cmd", &qos::reliable(qos::DEFAULT_DEPTH))?;
+    let commands =
+        ros.subscription::<Float64>("ema/flap_cmd", &qos::reliable(qos::DEFAULT_DEPTH))?;
     let reset = ros.server::<Trigger>("ema/reset", &qos::service())?;
     let executor = smol::Executor::new();
     executor.spawn(ros.spinner()?.spin()).detach();
@@ -79,7 +88,10 @@ fn run() -> Result<(), Box<dyn Error>> {
         while ticks.next().await.is_some() {
             sequence += 1;
             let message = JointState {
-                header: Header { stamp: wall_time(), frame_id: String::new() },
+                header: Header {
+                    stamp: wall_time(),
+                    frame_id: String::new(),
+                },
                 name: vec!["ema_motor".into(), "ema_output".into()],
                 position: vec![sequence as f64, last_command.get()],
                 velocity: vec![0.0, 0.0],
@@ -110,7 +122,10 @@ fn run() -> Result<(), Box<dyn Error>> {
             match reset.receive().await {
                 Ok((id, _request)) => {
                     count += 1;
-                    let response = TriggerResponse { success: true, message: format!("reset {count}") };
+                    let response = TriggerResponse {
+                        success: true,
+                        message: format!("reset {count}"),
+                    };
                     if let Err(e) = reset.respond(id, response).await {
                         eprintln!("echo_node: {e}");
                     }

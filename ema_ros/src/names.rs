@@ -47,10 +47,19 @@ fn check_token(name: &str, token: &str) -> Result<(), NameError> {
         return Err(name_error(name, "empty token (doubled or trailing `/`)"));
     }
     if token.starts_with(|c: char| c.is_ascii_digit()) {
-        return Err(name_error(name, format!("token `{token}` starts with a digit")));
+        return Err(name_error(
+            name,
+            format!("token `{token}` starts with a digit"),
+        ));
     }
-    if let Some(bad) = token.chars().find(|c| !(c.is_ascii_alphanumeric() || *c == '_')) {
-        return Err(name_error(name, format!("character {bad:?} is not allowed")));
+    if let Some(bad) = token
+        .chars()
+        .find(|c| !(c.is_ascii_alphanumeric() || *c == '_'))
+    {
+        return Err(name_error(
+            name,
+            format!("character {bad:?} is not allowed"),
+        ));
     }
     if token.contains("__") {
         return Err(name_error(name, "repeated `_` is not allowed"));
@@ -216,18 +225,27 @@ mod tests {
         let r = resolver(&[]);
         assert_eq!(r.resolve("ema/flap_cmd").unwrap(), "/ema/flap_cmd");
         assert_eq!(r.resolve("{ns}/x").unwrap(), "/x");
-        assert_eq!(r.resolve_name("diagnostics").unwrap().to_string(), "/diagnostics");
+        assert_eq!(
+            r.resolve_name("diagnostics").unwrap().to_string(),
+            "/diagnostics"
+        );
     }
 
     #[test]
     fn remaps_match_fully_qualified_names_first_rule_wins() {
         let r = resolver(&[
-            "-r", "__ns:=/left",
-            "-r", "/left/ema/flap_cmd:=cmd",
-            "-r", "ema/flap_cmd:=/never",
-            "-r", "other_node:joint_states:=/x",
-            "-r", "ema_twin:diagnostics:=/diag_all",
-            "-r", "~/status:=/s",
+            "-r",
+            "__ns:=/left",
+            "-r",
+            "/left/ema/flap_cmd:=cmd",
+            "-r",
+            "ema/flap_cmd:=/never",
+            "-r",
+            "other_node:joint_states:=/x",
+            "-r",
+            "ema_twin:diagnostics:=/diag_all",
+            "-r",
+            "~/status:=/s",
         ]);
         assert_eq!(r.resolve("ema/flap_cmd").unwrap(), "/left/cmd");
         assert_eq!(r.resolve("joint_states").unwrap(), "/left/joint_states");
@@ -245,7 +263,9 @@ mod tests {
     #[test]
     fn bad_names_are_errors() {
         let r = resolver(&[]);
-        for bad in ["", "a//b", "a/", "1a", "a b", "~a", "a__b", "{x}/a", "a/{node"] {
+        for bad in [
+            "", "a//b", "a/", "1a", "a b", "~a", "a__b", "{x}/a", "a/{node",
+        ] {
             assert!(r.resolve(bad).is_err(), "{bad:?} should be rejected");
         }
         assert!(NameResolver::plain("9x", "/").is_err());

@@ -3,8 +3,8 @@
 //! `ema_msgs` types and suite-relative names.
 
 use ros2_client::{
-    Context, MessageTypeName, Node, NodeName, NodeOptions, Publisher, QosProfile,
-    ServiceTypeName, Spinner, Subscription,
+    Context, MessageTypeName, Node, NodeName, NodeOptions, Publisher, QosProfile, ServiceTypeName,
+    Spinner, Subscription,
 };
 
 use ema_msgs::{RosService, RosType};
@@ -137,10 +137,16 @@ impl RosNode {
         let topic = self
             .node
             .create_topic(&resolved, message_type_name::<T>(), qos)
-            .map_err(|source| RosError::Entity { what: what(), source })?;
+            .map_err(|source| RosError::Entity {
+                what: what(),
+                source,
+            })?;
         self.node
             .create_publisher(&topic, Some(qos.clone()))
-            .map_err(|source| RosError::Entity { what: what(), source })
+            .map_err(|source| RosError::Entity {
+                what: what(),
+                source,
+            })
     }
 
     /// A subscription to `T` on `name` (resolved like [`Self::publisher`]).
@@ -154,10 +160,16 @@ impl RosNode {
         let topic = self
             .node
             .create_topic(&resolved, message_type_name::<T>(), qos)
-            .map_err(|source| RosError::Entity { what: what(), source })?;
+            .map_err(|source| RosError::Entity {
+                what: what(),
+                source,
+            })?;
         self.node
             .create_subscription(&topic, Some(qos.clone()))
-            .map_err(|source| RosError::Entity { what: what(), source })
+            .map_err(|source| RosError::Entity {
+                what: what(),
+                source,
+            })
     }
 
     /// A server of `S` on `name`, with the Enhanced service mapping.
@@ -232,7 +244,15 @@ mod tests {
         std::fs::create_dir_all(&dir).unwrap();
         let file = dir.join("p.yaml");
         std::fs::write(&file, "/**:\n  ros__parameters:\n    a: 1\n    b: x\n").unwrap();
-        let argv = ["--ros-args", "--params-file", file.to_str().unwrap(), "-p", "a:=2", "-p", "other:c:=3"];
+        let argv = [
+            "--ros-args",
+            "--params-file",
+            file.to_str().unwrap(),
+            "-p",
+            "a:=2",
+            "-p",
+            "other:c:=3",
+        ];
         let (args, _) = RosArgs::parse(argv).unwrap();
         let names = NameResolver::new("n", "/", &args).unwrap();
         let got = parameter_overrides(&args, &names).unwrap();

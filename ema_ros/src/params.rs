@@ -59,7 +59,8 @@ pub fn from_yaml(value: &Value) -> Result<ParameterValue, String> {
     let Some(first) = values.first() else {
         return Err("an empty array has no element type; give at least one element".to_owned());
     };
-    let mixed = || "array elements must all be of one type (bool, integer, double or string)".to_owned();
+    let mixed =
+        || "array elements must all be of one type (bool, integer, double or string)".to_owned();
     macro_rules! collect_as {
         ($variant:ident, $array:ident) => {
             values
@@ -98,14 +99,23 @@ mod tests {
         assert_eq!(parse_value("1e3"), Ok(P::Double(1000.0)));
         assert_eq!(parse_value("abc"), Ok(P::String("abc".into())));
         assert_eq!(parse_value("'42'"), Ok(P::String("42".into())));
-        assert_eq!(parse_value("hello world"), Ok(P::String("hello world".into())));
+        assert_eq!(
+            parse_value("hello world"),
+            Ok(P::String("hello world".into()))
+        );
     }
 
     #[test]
     fn arrays_have_one_element_type() {
         assert_eq!(parse_value("[1, 2]"), Ok(P::IntegerArray(vec![1, 2])));
-        assert_eq!(parse_value("[0.5, 2.0]"), Ok(P::DoubleArray(vec![0.5, 2.0])));
-        assert_eq!(parse_value("[a, b]"), Ok(P::StringArray(vec!["a".into(), "b".into()])));
+        assert_eq!(
+            parse_value("[0.5, 2.0]"),
+            Ok(P::DoubleArray(vec![0.5, 2.0]))
+        );
+        assert_eq!(
+            parse_value("[a, b]"),
+            Ok(P::StringArray(vec!["a".into(), "b".into()]))
+        );
         assert_eq!(parse_value("[true]"), Ok(P::BooleanArray(vec![true])));
         assert!(parse_value("[1, 2.0]").is_err());
         assert!(parse_value("[]").is_err());

@@ -83,7 +83,11 @@ fn flatten(
 ) -> Result<(), String> {
     for (key, value) in map {
         let key = key_text(key).ok_or_else(|| format!("parameter key {key:?} is not a name"))?;
-        let name = if prefix.is_empty() { key } else { format!("{prefix}.{key}") };
+        let name = if prefix.is_empty() {
+            key
+        } else {
+            format!("{prefix}.{key}")
+        };
         match value {
             Value::Mapping(inner) => flatten(&name, inner, out)?,
             other => {
@@ -122,10 +126,7 @@ fn collect_sections(
 
 /// Parses parameter-file text and returns the parameters for the node
 /// `node_fqn` (e.g. `/left/ema_twin`), in order, later ones winning.
-pub fn parse_params(
-    text: &str,
-    node_fqn: &str,
-) -> Result<Vec<(String, ParameterValue)>, String> {
+pub fn parse_params(text: &str, node_fqn: &str) -> Result<Vec<(String, ParameterValue)>, String> {
     let yaml: Value = serde_yaml::from_str(text).map_err(|e| e.to_string())?;
     let map = match yaml {
         Value::Mapping(map) => map,
@@ -194,7 +195,10 @@ mod tests {
                 ("use_sim_time".into(), P::Boolean(false)),
                 ("rate".into(), P::Integer(500)),
                 ("motor.kt".into(), P::Double(0.12)),
-                ("motor.names".into(), P::StringArray(vec!["a".into(), "b".into()])),
+                (
+                    "motor.names".into(),
+                    P::StringArray(vec!["a".into(), "b".into()])
+                ),
             ]
         );
     }

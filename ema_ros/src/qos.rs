@@ -23,7 +23,9 @@ fn base(depth: usize) -> QosProfile {
             when_full: WhenFull::DEFAULT,
         },
         durability: Durability::Volatile,
-        history: History::KeepLast { depth: depth.max(1) },
+        history: History::KeepLast {
+            depth: depth.max(1),
+        },
         deadline: None,
         lifespan: None,
         liveliness: ros2_client::qos::Liveliness::Automatic,
@@ -81,7 +83,9 @@ mod tests {
         assert_eq!(latched(1).durability, Durability::TransientLocal);
         assert_eq!(
             reliable_no_wait(5).reliability,
-            Reliability::Reliable { when_full: WhenFull::Fail }
+            Reliability::Reliable {
+                when_full: WhenFull::Fail
+            }
         );
         assert_eq!(WhenFull::DEFAULT, WhenFull::Wait(PUBLISH_WAIT));
     }

@@ -136,12 +136,17 @@ pub enum RosArgsError {
         reason: String,
     },
     /// An unknown log level.
-    #[error("ROS argument `--log-level {0}`: level must be debug, info, warn, error, fatal or unset")]
+    #[error(
+        "ROS argument `--log-level {0}`: level must be debug, info, warn, error, fatal or unset"
+    )]
     BadLogLevel(String),
 }
 
 /// `[node:]name:=value` split into its parts.
-fn split_rule<'a>(flag: &str, rule: &'a str) -> Result<(Option<&'a str>, &'a str, &'a str), RosArgsError> {
+fn split_rule<'a>(
+    flag: &str,
+    rule: &'a str,
+) -> Result<(Option<&'a str>, &'a str, &'a str), RosArgsError> {
     let not_a_rule = || RosArgsError::NotARule {
         flag: flag.to_owned(),
         rule: rule.to_owned(),
@@ -189,13 +194,17 @@ impl RosArgs {
         match from {
             "__node" | "__name" => {
                 if !is_valid_node_name(to) {
-                    return Err(bad("a node name is letters, digits and `_`, not starting with a digit"));
+                    return Err(bad(
+                        "a node name is letters, digits and `_`, not starting with a digit",
+                    ));
                 }
                 self.node_name_rules.push((node, to.to_owned()));
             }
             "__ns" => {
                 if !is_valid_namespace(to) {
-                    return Err(bad("a namespace must be absolute, e.g. `/left` (no trailing `/`)"));
+                    return Err(bad(
+                        "a namespace must be absolute, e.g. `/left` (no trailing `/`)",
+                    ));
                 }
                 self.namespace_rules.push((node, to.to_owned()));
             }
@@ -237,7 +246,8 @@ impl RosArgs {
         let rule = match arg.split_once(":=") {
             Some((logger, level)) if !logger.is_empty() => LogLevelRule {
                 logger: Some(logger.to_owned()),
-                level: LogLevel::parse(level).ok_or_else(|| RosArgsError::BadLogLevel(arg.into()))?,
+                level: LogLevel::parse(level)
+                    .ok_or_else(|| RosArgsError::BadLogLevel(arg.into()))?,
             },
             _ => LogLevelRule {
                 logger: None,
@@ -269,7 +279,10 @@ impl RosArgs {
                 }
                 continue;
             }
-            let mut value = |flag: &str| iter.next().ok_or_else(|| RosArgsError::MissingValue(flag.to_owned()));
+            let mut value = |flag: &str| {
+                iter.next()
+                    .ok_or_else(|| RosArgsError::MissingValue(flag.to_owned()))
+            };
             match arg.as_str() {
                 "--" => in_section = false,
                 "--ros-args" => {}
@@ -281,8 +294,11 @@ impl RosArgs {
                     let v = value(&arg)?;
                     ros.ignored.push(format!("{arg} {v}"));
                 }
-                "--enable-rosout-logs" | "--disable-rosout-logs" | "--enable-stdout-logs"
-                | "--disable-stdout-logs" | "--enable-external-lib-logs"
+                "--enable-rosout-logs"
+                | "--disable-rosout-logs"
+                | "--enable-stdout-logs"
+                | "--disable-stdout-logs"
+                | "--enable-external-lib-logs"
                 | "--disable-external-lib-logs" => ros.ignored.push(arg),
                 _ => return Err(RosArgsError::Unknown(arg)),
             }
@@ -299,7 +315,8 @@ impl RosArgs {
     /// The node name for a node whose name in the code is `default_name`:
     /// the last `__node` rule for it or for every node, else the default.
     pub fn node_name(&self, default_name: &str) -> String {
-        last_rule_for(&self.node_name_rules, default_name).unwrap_or_else(|| default_name.to_owned())
+        last_rule_for(&self.node_name_rules, default_name)
+            .unwrap_or_else(|| default_name.to_owned())
     }
 
     /// The namespace for the node whose name in the code is `default_name`:
@@ -309,7 +326,10 @@ impl RosArgs {
     }
 
     /// Remap rules that apply to the node now named `node_name`, in order.
-    pub fn remaps_for<'a>(&'a self, node_name: &'a str) -> impl Iterator<Item = &'a RemapRule> + 'a {
+    pub fn remaps_for<'a>(
+        &'a self,
+        node_name: &'a str,
+    ) -> impl Iterator<Item = &'a RemapRule> + 'a {
         self.remaps
             .iter()
             .filter(move |r| r.node.as_deref().is_none_or(|n| n == node_name))
@@ -317,7 +337,10 @@ impl RosArgs {
 
     /// `-p` overrides that apply to the node now named `node_name`, in
     /// order (later ones win).
-    pub fn params_for<'a>(&'a self, node_name: &'a str) -> impl Iterator<Item = &'a ParamOverride> + 'a {
+    pub fn params_for<'a>(
+        &'a self,
+        node_name: &'a str,
+    ) -> impl Iterator<Item = &'a ParamOverride> + 'a {
         self.params
             .iter()
             .filter(move |p| p.node.as_deref().is_none_or(|n| n == node_name))
@@ -325,7 +348,11 @@ impl RosArgs {
 
     /// The default log level, if `--log-level LEVEL` was given (last wins).
     pub fn default_log_level(&self) -> Option<LogLevel> {
-        self.log_levels.iter().rev().find(|r| r.logger.is_none()).map(|r| r.level)
+        self.log_levels
+            .iter()
+            .rev()
+            .find(|r| r.logger.is_none())
+            .map(|r| r.level)
     }
 
     /// One warning line per ignored argument, for the node to print.

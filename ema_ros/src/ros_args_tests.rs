@@ -10,8 +10,17 @@ fn parse(args: &[&str]) -> Result<(RosArgs, Vec<String>), RosArgsError> {
 #[test]
 fn sections_split_ros_from_application_arguments() {
     let (ros, app) = parse(&[
-        "prog", "run", "--ros-args", "-r", "__ns:=/left", "--", "--rate", "5",
-        "--ros-args", "-p", "x:=1",
+        "prog",
+        "run",
+        "--ros-args",
+        "-r",
+        "__ns:=/left",
+        "--",
+        "--rate",
+        "5",
+        "--ros-args",
+        "-p",
+        "x:=1",
     ])
     .unwrap();
     assert_eq!(app, ["prog", "run", "--rate", "5"]);
@@ -25,7 +34,13 @@ fn sections_split_ros_from_application_arguments() {
 #[test]
 fn node_name_and_namespace_rules() {
     let (ros, _) = parse(&[
-        "--ros-args", "-r", "__node:=foo", "--remap", "other:__node:=bar", "-r", "__ns:=/a/b",
+        "--ros-args",
+        "-r",
+        "__node:=foo",
+        "--remap",
+        "other:__node:=bar",
+        "-r",
+        "__ns:=/a/b",
     ])
     .unwrap();
     assert_eq!(ros.node_name("twin"), "foo");
@@ -42,8 +57,16 @@ fn remaps_keep_order_and_node_prefix() {
     assert_eq!(
         ros.remaps,
         vec![
-            RemapRule { node: None, from: "a".into(), to: "b".into() },
-            RemapRule { node: Some("twin".into()), from: "~/c".into(), to: "/d".into() },
+            RemapRule {
+                node: None,
+                from: "a".into(),
+                to: "b".into()
+            },
+            RemapRule {
+                node: Some("twin".into()),
+                from: "~/c".into(),
+                to: "/d".into()
+            },
         ]
     );
     assert_eq!(ros.remaps_for("twin").count(), 2);
@@ -53,12 +76,27 @@ fn remaps_keep_order_and_node_prefix() {
 #[test]
 fn params_are_typed_and_node_specific() {
     let (ros, _) = parse(&[
-        "--ros-args", "-p", "rate:=500", "--param", "use_sim_time:=true", "-p", "name:=abc",
-        "-p", "gain:=0.5", "-p", "other:x:=1", "-p", "motor.kt:=[1.0, 2.0]",
-        "--params-file", "/tmp/p.yaml",
+        "--ros-args",
+        "-p",
+        "rate:=500",
+        "--param",
+        "use_sim_time:=true",
+        "-p",
+        "name:=abc",
+        "-p",
+        "gain:=0.5",
+        "-p",
+        "other:x:=1",
+        "-p",
+        "motor.kt:=[1.0, 2.0]",
+        "--params-file",
+        "/tmp/p.yaml",
     ])
     .unwrap();
-    let mine: Vec<(&str, &P)> = ros.params_for("twin").map(|p| (p.name.as_str(), &p.value)).collect();
+    let mine: Vec<(&str, &P)> = ros
+        .params_for("twin")
+        .map(|p| (p.name.as_str(), &p.value))
+        .collect();
     assert_eq!(
         mine,
         vec![
@@ -76,8 +114,15 @@ fn params_are_typed_and_node_specific() {
 #[test]
 fn log_levels_and_ignored_flags() {
     let (ros, _) = parse(&[
-        "--ros-args", "--log-level", "DEBUG", "--log-level", "rcl:=warn",
-        "--enable-rosout-logs", "-e", "/enclave", "--disable-stdout-logs",
+        "--ros-args",
+        "--log-level",
+        "DEBUG",
+        "--log-level",
+        "rcl:=warn",
+        "--enable-rosout-logs",
+        "-e",
+        "/enclave",
+        "--disable-stdout-logs",
     ])
     .unwrap();
     assert_eq!(ros.default_log_level(), Some(LogLevel::Debug));

@@ -80,7 +80,10 @@ impl<S: RosService> ServiceServer<S> {
 
     /// The next request if one is waiting, without blocking.
     pub fn try_receive(&self) -> Result<Option<(RmwRequestId, S::Request)>, ServiceCallError> {
-        let next = self.inner.receive_request().map_err(|e| self.read_error(e))?;
+        let next = self
+            .inner
+            .receive_request()
+            .map_err(|e| self.read_error(e))?;
         Ok(next.map(|(id, Wire(request))| (id, request)))
     }
 
@@ -120,14 +123,14 @@ impl<S: RosService> ServiceClient<S> {
                 service: self.name.clone(),
                 reason: e.to_string(),
             })?;
-        let Wire(response) = self
-            .inner
-            .async_receive_response(id)
-            .await
-            .map_err(|e| ServiceCallError::Read {
-                service: self.name.clone(),
-                reason: e.to_string(),
-            })?;
+        let Wire(response) =
+            self.inner
+                .async_receive_response(id)
+                .await
+                .map_err(|e| ServiceCallError::Read {
+                    service: self.name.clone(),
+                    reason: e.to_string(),
+                })?;
         Ok(response)
     }
 }

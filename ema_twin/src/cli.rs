@@ -101,6 +101,12 @@ pub enum Command {
         /// Which loads act.
         #[arg(long, value_enum, default_value_t = HoldLoadsArg::Table2)]
         loads: HoldLoadsArg,
+        /// Add a load step of this torque [N m] during the hold.
+        #[arg(long, value_name = "NM", allow_negative_numbers = true)]
+        load_step: Option<f64>,
+        /// Time of the load step [s].
+        #[arg(long, value_name = "S", default_value_t = 0.5)]
+        step_at: f64,
     },
     /// Step-size convergence study of the transient figures, h = Ts/N.
     Converge {

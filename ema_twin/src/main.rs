@@ -8,12 +8,19 @@ mod progress;
 
 use clap::Parser;
 use cli::{Cli, Command};
+use ema_model::scenarios::LoadStep;
 
 fn main() {
     let cli = Cli::parse();
     let res = match &cli.command {
         Command::Transient { common, args } => offline::transient::run(common, args),
-        Command::Hold { common, t_end, loads } => offline::hold::run(common, *t_end, *loads),
+        Command::Hold {
+            common,
+            t_end,
+            loads,
+            load_step,
+            step_at,
+        } => offline::hold::run(common, *t_end, *loads, load_step.map(|torque| LoadStep { at: *step_at, torque })),
         Command::Converge {
             common,
             max_substeps,

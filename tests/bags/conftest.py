@@ -1,11 +1,12 @@
-"""Fixtures of the bag tests: the two example binaries of the ``ema_bag`` crate.
+"""Fixtures of the bag tests: the example binaries of the ``ema_bag`` crate.
 
 ``write_demo OUT_DIR [...]`` writes a bag with the project's writer and prints what it
 wrote as JSON; ``bag_dump PATH [--recover] [--topic T]`` reads a bag with the
 project's reader and prints what it read as JSON (exit status 2 and the error on
-stderr when the bag is bad).
+stderr when the bag is bad); ``bag_repair SRC DST`` rewrites what recover mode finds
+in an unfinished bag as a new, finished one.
 
-The binaries come from ``$EMA_BAG_EXAMPLES`` (a directory holding both) when set,
+The binaries come from ``$EMA_BAG_EXAMPLES`` (a directory holding all three) when set,
 else from ``cargo build --release -p ema_bag --examples`` run once per session.
 These tests need ``rosbags``, ``mcap`` and ``pytest``; not rclpy.
 """
@@ -26,10 +27,11 @@ REPO_ROOT = Path(__file__).resolve().parents[2]
 
 @dataclass
 class BagTools:
-    """Runs the two ``ema_bag`` example binaries."""
+    """Runs the ``ema_bag`` example binaries."""
 
     write_demo: Path
     bag_dump: Path
+    bag_repair: Path
 
     def write(self, out_dir: Path, *args: str) -> dict[str, Any]:
         """Writes a demo bag into ``out_dir``; returns the JSON it printed."""
@@ -57,13 +59,13 @@ def bag_tools() -> BagTools:
         d = Path(given)
     else:
         cmd = ["cargo", "build", "--release", "--quiet", "-p", "ema_bag",
-               "--example", "write_demo", "--example", "bag_dump"]
+               "--example", "write_demo", "--example", "bag_dump", "--example", "bag_repair"]
         r = subprocess.run(cmd, cwd=REPO_ROOT, capture_output=True, text=True)
         if r.returncode != 0:
             pytest.fail(f"`{' '.join(cmd)}` failed:\n{r.stderr[-4000:]}", pytrace=False)
         d = REPO_ROOT / "target" / "release" / "examples"
-    tools = BagTools(d / "write_demo", d / "bag_dump")
-    for p in (tools.write_demo, tools.bag_dump):
+    tools = BagTools(d / "write_demo", d / "bag_dump", d / "bag_repair")
+    for p in (tools.write_demo, tools.bag_dump, tools.bag_repair):
         if not p.is_file():
             pytest.fail(f"{p} is missing (EMA_BAG_EXAMPLES={given!r})", pytrace=False)
     return tools

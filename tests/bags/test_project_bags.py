@@ -177,3 +177,14 @@ def test_sigkilled_recording_keeps_every_closed_chunk(bag_tools, tmp_path):
         (m["topic"], m["log_time"], m["value"]) for m in want]
     assert rec["recovery"]["files"][0]["complete_chunks"] == 2
     assert {t["name"]: t["message_count"] for t in rec["topics"]} == {FLAP: 200, JOINTS: 200}
+
+    # Repaired into a finished bag, it is a normal rosbag2 bag again.
+    fixed = tmp_path / "fixed"
+    r = subprocess.run([str(bag_tools.bag_repair), str(bag), str(fixed)],
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stderr
+    assert "400 messages" in r.stdout
+    with Reader(fixed) as reader:
+        assert reader.message_count == 400
+        assert [(c.topic, t) for c, t, _ in reader.messages()] == [
+            (m["topic"], m["log_time"]) for m in want]

@@ -15,6 +15,16 @@ pub enum HoldLoads {
     Table2,
 }
 
+/// A load step during a hold: `torque` [N·m] added to the load from
+/// `at` [s] on.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct LoadStep {
+    /// Step time [s].
+    pub at: f64,
+    /// Added torque [N·m] (positive toward +θ).
+    pub torque: f64,
+}
+
 /// Figures of a hold.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct HoldResult {
@@ -38,6 +48,8 @@ pub struct HoldResult {
     pub t_end: f64,
     /// Largest filtered OSM value seen [rad/s].
     pub osm_value_max: f64,
+    /// The load step applied, if any.
+    pub load_step: Option<LoadStep>,
 }
 
 /// Runs a hold of `t_end` [s] with `loads`.
@@ -45,8 +57,18 @@ pub fn run_hold(
     p: &ModelParams,
     loads: HoldLoads,
     t_end: f64,
+    load_step: Option<LoadStep>,
     progress: Progress<'_>,
 ) -> Result<HoldResult, ParamError> {
+    if let Some(st) = load_step {
+        if !(st.at.is_finite() && st.at >= 0.0 && st.torque.is_finite()) {
+            return Err(ParamError::OutOfRange {
+                key: "load_step".into(),
+                value: format!("{} N·m at {} s", st.torque, st.at),
+                expected: "finite torque at a finite time >= 0".into(),
+            });
+        }
+    }
     let mut p = p.clone();
     match loads {
         HoldLoads::Static => {
@@ -70,7 +92,16 @@ pub fn run_hold(
     let n = (t_end / p.sim.ts).round() as u64;
     let (mut sum_iq, mut err_max, mut err_end, mut osm_max) = (0.0, 0.0f64, 0.0, 0.0f64);
     let every = (n / 200).max(1);
+    let k_step = load_step.map(|st| (st.at / p.sim.ts).round() as u64);
     for k in 0..n {
+        if Some(k) == k_step {
+            let st = load_step.expect("k_step implies a step");
+            twin.set_load_extra(st.torque).map_err(|e| ParamError::OutOfRange {
+                key: "load_step".into(),
+                value: st.torque.to_string(),
+                expected: e.to_string(),
+            })?;
+        }
         let s = *twin.step();
         sum_iq += s.x.i.iq;
         err_end = (s.x.theta_o - theta).abs();
@@ -91,5 +122,6 @@ pub fn run_hold(
         t_static: p.load.static_torque,
         t_end: n as f64 * p.sim.ts,
         osm_value_max: osm_max,
+        load_step,
     })
 }

@@ -7,7 +7,7 @@ pub mod trace;
 pub mod transient;
 
 pub use converge::{run_converge, ConvergeResult};
-pub use hold::{run_hold, HoldLoads, HoldResult};
+pub use hold::{run_hold, HoldLoads, HoldResult, LoadStep};
 pub use trace::TraceRow;
 pub use transient::{run_transient, TransientResult};
 

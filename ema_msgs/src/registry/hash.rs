@@ -301,10 +301,17 @@ mod tests {
     #[test]
     fn event_type_wraps_request_and_response() {
         let event = individual("std_srvs/srv/Trigger_Event").unwrap();
-        let ids: Vec<(u32, u64)> = event.fields.iter().map(|f| (f.type_id, f.capacity)).collect();
+        let ids: Vec<(u32, u64)> = event
+            .fields
+            .iter()
+            .map(|f| (f.type_id, f.capacity))
+            .collect();
         assert_eq!(ids, [(1, 0), (97, 1), (97, 1)]);
         let request = individual("std_srvs/srv/Trigger_Request").unwrap();
-        assert_eq!(request.fields[0].name, "structure_needs_at_least_one_member");
+        assert_eq!(
+            request.fields[0].name,
+            "structure_needs_at_least_one_member"
+        );
         assert_eq!(request.fields[0].type_id, 3);
     }
 }

@@ -9,8 +9,8 @@
 //! rosbag2 schemas name dependencies).
 
 mod defs;
-pub mod parse;
 mod hash;
+pub mod parse;
 mod schema;
 
 use defs::DEFINITIONS;
@@ -165,7 +165,9 @@ mod tests {
         );
         assert_eq!(
             ros2msg_schema("std_srvs/srv/Nope_Request"),
-            Err(RegistryError::UnknownType("std_srvs/srv/Nope_Request".into()))
+            Err(RegistryError::UnknownType(
+                "std_srvs/srv/Nope_Request".into()
+            ))
         );
     }
 

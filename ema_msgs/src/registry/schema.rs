@@ -116,7 +116,9 @@ mod tests {
     #[test]
     fn finds_dependencies_as_written() {
         let text = "# c\nstd_msgs/Header header # x\nKeyValue[] v\nbyte OK=0\n  float64 x\n";
-        let deps: Vec<String> = dependency_names(text, "diagnostic_msgs").into_iter().collect();
+        let deps: Vec<String> = dependency_names(text, "diagnostic_msgs")
+            .into_iter()
+            .collect();
         assert_eq!(deps, ["diagnostic_msgs/KeyValue", "std_msgs/Header"]);
     }
 
@@ -139,7 +141,10 @@ mod tests {
             section("builtin_interfaces/Time"),
         ]
         .concat();
-        assert_eq!(ros2msg_schema("diagnostic_msgs/msg/DiagnosticArray").unwrap(), expected);
+        assert_eq!(
+            ros2msg_schema("diagnostic_msgs/msg/DiagnosticArray").unwrap(),
+            expected
+        );
         // MonitorFlags names Time itself and through Header: written once, first.
         let expected = [
             text("ema_msgs/msg/MonitorFlags").to_owned(),
@@ -148,7 +153,10 @@ mod tests {
             section("std_msgs/Header"),
         ]
         .concat();
-        assert_eq!(ros2msg_schema("ema_msgs/msg/MonitorFlags").unwrap(), expected);
+        assert_eq!(
+            ros2msg_schema("ema_msgs/msg/MonitorFlags").unwrap(),
+            expected
+        );
         assert_eq!(
             ros2msg_schema("std_msgs/msg/Float64").unwrap(),
             text("std_msgs/msg/Float64")
@@ -163,7 +171,10 @@ mod tests {
             section("builtin_interfaces/Time"),
         ]
         .concat();
-        assert_eq!(ros2msg_schema("ema_msgs/srv/InjectFault").unwrap(), expected);
+        assert_eq!(
+            ros2msg_schema("ema_msgs/srv/InjectFault").unwrap(),
+            expected
+        );
         assert!(delimiter("MSG", "a/B").starts_with(&format!("{}\nMSG: a/B\n", "=".repeat(80))));
     }
 }

@@ -22,12 +22,21 @@ impl Time {
         let sec = nanos.div_euclid(NANOS_PER_SEC);
         let nanosec = nanos.rem_euclid(NANOS_PER_SEC);
         if sec > i64::from(i32::MAX) {
-            Time { sec: i32::MAX, nanosec: 999_999_999 }
+            Time {
+                sec: i32::MAX,
+                nanosec: 999_999_999,
+            }
         } else if sec < i64::from(i32::MIN) {
-            Time { sec: i32::MIN, nanosec: 0 }
+            Time {
+                sec: i32::MIN,
+                nanosec: 0,
+            }
         } else {
             // Both casts are in range: checked above / rem_euclid < 1e9.
-            Time { sec: sec as i32, nanosec: nanosec as u32 }
+            Time {
+                sec: sec as i32,
+                nanosec: nanosec as u32,
+            }
         }
     }
 
@@ -60,7 +69,13 @@ mod tests {
     #[test]
     fn negative_time_keeps_nanosec_positive() {
         let t = Time::from_secs_f64(-1.7);
-        assert_eq!(t, Time { sec: -2, nanosec: 300_000_000 });
+        assert_eq!(
+            t,
+            Time {
+                sec: -2,
+                nanosec: 300_000_000
+            }
+        );
         assert!((t.as_secs_f64() + 1.7).abs() < 1e-12);
     }
 

@@ -31,7 +31,7 @@ pub fn run(common: &Common, repeat: u32) -> Result<(), OfflineError> {
     let mut best_h = f64::INFINITY;
     for _ in 0..repeat {
         let t0 = Instant::now();
-        let r = run_hold(&p, HoldLoads::Table2, t_hold, &mut no_progress)?;
+        let r = run_hold(&p, HoldLoads::Table2, t_hold, None, &mut no_progress)?;
         best_h = best_h.min(t0.elapsed().as_secs_f64());
         std::hint::black_box(r);
     }

@@ -3,10 +3,15 @@
 use super::{fmt_opt, load_config, print_json, OfflineError};
 use crate::cli::{Common, HoldLoadsArg};
 use crate::progress::Progress;
-use ema_model::scenarios::{run_hold, HoldLoads};
+use ema_model::scenarios::{run_hold, HoldLoads, LoadStep};
 
 /// Runs the command.
-pub fn run(common: &Common, t_end: f64, loads: HoldLoadsArg) -> Result<(), OfflineError> {
+pub fn run(
+    common: &Common,
+    t_end: f64,
+    loads: HoldLoadsArg,
+    load_step: Option<LoadStep>,
+) -> Result<(), OfflineError> {
     let cfg = load_config(common)?;
     if !(t_end.is_finite() && t_end > 0.0 && t_end <= 3600.0) {
         return Err(OfflineError::Option {
@@ -19,12 +24,15 @@ pub fn run(common: &Common, t_end: f64, loads: HoldLoadsArg) -> Result<(), Offli
         HoldLoadsArg::Table2 => HoldLoads::Table2,
     };
     let mut prog = Progress::new("hold");
-    let r = run_hold(&cfg.model, loads, t_end, &mut prog.callback())?;
+    let r = run_hold(&cfg.model, loads, t_end, load_step, &mut prog.callback())?;
     drop(prog);
     if common.json {
         print_json(&serde_json::to_value(&r).expect("serialisable"));
     } else {
         println!("hold at theta = {:.4} rad, Tstatic = {} N m, {:.1} s", r.theta_o, r.t_static, r.t_end);
+        if let Some(st) = r.load_step {
+            println!("  load step    {} N m at {} s", st.torque, st.at);
+        }
         println!("  iq mean      {:.4} A (Tstatic/(tau_g kt) = {:.4} A)", r.iq_mean, r.iq_expected);
         println!("  |pos err|    max {:.3e} rad, at end {:.3e} rad", r.pos_err_max, r.pos_err_end);
         println!("  OSM value    max {:.4} rad/s", r.osm_value_max);

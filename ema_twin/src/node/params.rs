@@ -1,0 +1,279 @@
+//! The node's parameters.
+//!
+//! Sources, later ones winning: the embedded `config/default.yaml`, every
+//! `--params-file FILE` (ROS 2 layout; sections `/**`, `ema_twin`,
+//! `/left/ema_twin`, ... that match the node's resolved name), then every
+//! `-p name:=value` (dotted names, e.g. `monitors.osm_filter_hz:=0.5`).
+//! They are merged by [`ema_ros::node::parameter_overrides`] and applied with
+//! [`crate::config::load`], so unknown names, wrong types and out-of-range
+//! values are refused by the same checks as the offline commands; the
+//! refusal names the parameter.
+//!
+//! Besides the model's and `node.*` parameters of `config.rs` the node takes:
+//!
+//! | name | type | meaning |
+//! |---|---|---|
+//! | `use_sim_time` | bool | accepted for tooling; the twin *is* the clock source, so it has no effect |
+//! | `node.fault_at_start` | bool | arm the `scenario.*` hardover (`hardover`, `vq_f`, `vd_f`, `hardover_seed`) at twin time 0, before the first sample, so a run repeats `ema_twin transient` sample for sample (default false) |
+//!
+//! All parameters are declared on the node (so `ros2 param list/get/describe`
+//! show the effective values) and are read-only: a set through the parameter
+//! services is refused with the reason (the physics cannot change under a
+//! running twin; restart with `-p`).
+
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+use ema_ros::params::{from_yaml, ParameterValue};
+use serde_yaml::{Mapping, Value};
+
+use crate::config::{self, Config, ConfigError};
+
+/// `node.fault_at_start`.
+pub const FAULT_AT_START: &str = "node.fault_at_start";
+/// The ROS built-in `use_sim_time`.
+pub const USE_SIM_TIME: &str = "use_sim_time";
+
+/// The node's configuration.
+#[derive(Debug, Clone)]
+pub struct NodeConfig {
+    /// Model and `node.*` parameters.
+    pub config: Config,
+    /// `node.fault_at_start`.
+    pub fault_at_start: bool,
+    /// `use_sim_time` as given (no effect, see the module doc).
+    pub use_sim_time: bool,
+    /// Every parameter with its effective value, dotted names, for the node.
+    pub declared: Vec<(String, ParameterValue)>,
+}
+
+/// A refused parameter.
+#[derive(Debug, thiserror::Error)]
+pub enum ParamsError {
+    /// One parameter is at fault.
+    #[error("parameter `{name}` (= {value}) refused: {reason}")]
+    Parameter {
+        /// Dotted name.
+        name: String,
+        /// The value given, as text.
+        value: String,
+        /// Why.
+        reason: String,
+    },
+    /// The combination is refused (no single parameter is at fault).
+    #[error("parameters refused: {0}")]
+    Combination(String),
+}
+
+/// The text of a parameter value, for messages.
+pub fn value_text(v: &ParameterValue) -> String {
+    match v {
+        ParameterValue::NotSet => "<not set>".to_owned(),
+        ParameterValue::Boolean(b) => b.to_string(),
+        ParameterValue::Integer(i) => i.to_string(),
+        ParameterValue::Double(d) => d.to_string(),
+        ParameterValue::String(s) => format!("{s:?}"),
+        ParameterValue::ByteArray(a) => format!("{a:?}"),
+        ParameterValue::BooleanArray(a) => format!("{a:?}"),
+        ParameterValue::IntegerArray(a) => format!("{a:?}"),
+        ParameterValue::DoubleArray(a) => format!("{a:?}"),
+        ParameterValue::StringArray(a) => format!("{a:?}"),
+    }
+}
+
+/// A ROS parameter value as the YAML value `config::load` applies.
+pub fn to_yaml(v: &ParameterValue) -> Result<Value, String> {
+    fn seq<T: Clone + Into<Value>>(items: &[T]) -> Value {
+        Value::Sequence(items.iter().cloned().map(Into::into).collect())
+    }
+    Ok(match v {
+        ParameterValue::NotSet => return Err("no value given".to_owned()),
+        ParameterValue::Boolean(b) => Value::Bool(*b),
+        ParameterValue::Integer(i) => Value::Number((*i).into()),
+        ParameterValue::Double(d) => Value::Number((*d).into()),
+        ParameterValue::String(s) => Value::String(s.clone()),
+        ParameterValue::ByteArray(a) => seq(a),
+        ParameterValue::BooleanArray(a) => seq(a),
+        ParameterValue::IntegerArray(a) => seq(a),
+        ParameterValue::DoubleArray(a) => seq(a),
+        ParameterValue::StringArray(a) => seq(a),
+    })
+}
+
+fn bool_param(name: &str, v: &ParameterValue) -> Result<bool, ParamsError> {
+    match v {
+        ParameterValue::Boolean(b) => Ok(*b),
+        other => Err(ParamsError::Parameter {
+            name: name.to_owned(),
+            value: value_text(other),
+            reason: "must be a bool (true or false)".to_owned(),
+        }),
+    }
+}
+
+fn config_error_text(e: &ConfigError) -> String {
+    match e {
+        // The source is always the embedded default here: name the error only.
+        ConfigError::Param { err, .. } => err.to_string(),
+        other => other.to_string(),
+    }
+}
+
+/// Loads the configuration from the merged `overrides` (see the module doc).
+pub fn load(overrides: &[(String, ParameterValue)]) -> Result<NodeConfig, ParamsError> {
+    let mut fault_at_start = false;
+    let mut use_sim_time = false;
+    let mut model_overrides: Vec<(String, Value)> = Vec::with_capacity(overrides.len());
+    let mut given: Vec<&(String, ParameterValue)> = Vec::with_capacity(overrides.len());
+    for entry in overrides {
+        let (name, value) = entry;
+        match name.as_str() {
+            FAULT_AT_START => fault_at_start = bool_param(name, value)?,
+            USE_SIM_TIME => use_sim_time = bool_param(name, value)?,
+            _ => {
+                let yaml = to_yaml(value).map_err(|reason| ParamsError::Parameter {
+                    name: name.clone(),
+                    value: value_text(value),
+                    reason,
+                })?;
+                model_overrides.push((name.clone(), yaml));
+                given.push(entry);
+            }
+        }
+    }
+    let config = match config::load(None, &model_overrides) {
+        Ok(c) => c,
+        Err(all) => {
+            // Name the parameter: the first prefix of the overrides that fails.
+            for i in 0..model_overrides.len() {
+                if let Err(e) = config::load(None, &model_overrides[..=i]) {
+                    return Err(ParamsError::Parameter {
+                        name: given[i].0.clone(),
+                        value: value_text(&given[i].1),
+                        reason: config_error_text(&e),
+                    });
+                }
+            }
+            return Err(ParamsError::Combination(config_error_text(&all)));
+        }
+    };
+    let mut declared = Vec::new();
+    if let Ok(Value::Mapping(m)) = serde_yaml::to_value(&config.model) {
+        flatten("", &m, &mut declared);
+    }
+    if let Ok(Value::Mapping(m)) = serde_yaml::to_value(&config.node) {
+        flatten("node", &m, &mut declared);
+    }
+    declared.push((FAULT_AT_START.to_owned(), ParameterValue::Boolean(fault_at_start)));
+    declared.push((USE_SIM_TIME.to_owned(), ParameterValue::Boolean(use_sim_time)));
+    Ok(NodeConfig {
+        config,
+        fault_at_start,
+        use_sim_time,
+        declared,
+    })
+}
+
+/// Dotted `(name, value)` pairs of a nested mapping. Values with no ROS
+/// parameter type (an empty array) are left out.
+fn flatten(prefix: &str, map: &Mapping, out: &mut Vec<(String, ParameterValue)>) {
+    for (key, value) in map {
+        let Some(key) = key.as_str() else { continue };
+        let name = if prefix.is_empty() {
+            key.to_owned()
+        } else {
+            format!("{prefix}.{key}")
+        };
+        match value {
+            Value::Mapping(inner) => flatten(&name, inner, out),
+            other => {
+                if let Ok(v) = from_yaml(other) {
+                    out.push((name, v));
+                }
+            }
+        }
+    }
+}
+
+/// The parameter validator of the node: accepts the declarations made while
+/// the node is created, then (once `frozen` is set) refuses every set with
+/// the reason. `use_sim_time` is checked by `ros2-client` itself (any bool).
+pub fn read_only_validator(
+    frozen: Arc<AtomicBool>,
+) -> Box<dyn Fn(&str, &ParameterValue) -> Result<(), String> + Send + Sync> {
+    Box::new(move |name, value| {
+        if !frozen.load(Ordering::SeqCst) {
+            return Ok(());
+        }
+        Err(format!(
+            "parameter '{name}' is read-only: ema_twin does not change its physics or timing \
+             while it runs; restart it with `--ros-args -p {name}:={}`",
+            value_text(value)
+        ))
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use ParameterValue as P;
+
+    fn p(name: &str, v: P) -> (String, P) {
+        (name.to_owned(), v)
+    }
+
+    #[test]
+    fn defaults_load_and_are_declared() {
+        let c = load(&[]).unwrap();
+        assert!(!c.fault_at_start);
+        let get = |n: &str| c.declared.iter().find(|(k, _)| k == n).map(|(_, v)| v.clone());
+        assert_eq!(get("motor.r"), Some(P::Double(1.53)));
+        assert_eq!(get("node.publish_rate"), Some(P::Double(1000.0)));
+        assert_eq!(get("node.time_mode"), Some(P::String("realtime".into())));
+        assert_eq!(get("sensors.current.range"), Some(P::Double(10.0)));
+        assert_eq!(get(FAULT_AT_START), Some(P::Boolean(false)));
+    }
+
+    #[test]
+    fn overrides_apply_with_ros_types() {
+        let c = load(&[
+            p("initial.theta_o", P::Double(0.14)),
+            p("monitors.osm_filter_hz", P::Integer(1)),
+            p("node.time_mode", P::String("fast".into())),
+            p(FAULT_AT_START, P::Boolean(true)),
+            p("load.harmonic_phases", P::DoubleArray(vec![0.0; 5])),
+        ])
+        .unwrap();
+        assert_eq!(c.config.model.initial.theta_o, 0.14);
+        assert_eq!(c.config.model.monitors.osm_filter_hz, 1.0);
+        assert_eq!(c.config.node.time_mode, crate::config::TimeMode::Fast);
+        assert!(c.fault_at_start);
+    }
+
+    #[test]
+    fn refusals_name_the_parameter() {
+        let cases = [
+            p("motor.rr", P::Double(1.0)),
+            p("node.time_mode", P::String("warp".into())),
+            p("node.publish_rate", P::Double(-1.0)),
+            p("monitors.osm_count", P::String("many".into())),
+            p(FAULT_AT_START, P::Integer(1)),
+            p("initial.theta_o", P::Double(1.0)),
+        ];
+        for (name, value) in cases {
+            let ok = p("motor.r", P::Double(1.6));
+            let e = load(&[ok, (name.clone(), value)]).unwrap_err().to_string();
+            assert!(e.contains(&format!("`{name}`")), "{e}");
+        }
+    }
+
+    #[test]
+    fn sets_are_refused_once_frozen() {
+        let frozen = Arc::new(AtomicBool::new(false));
+        let v = read_only_validator(frozen.clone());
+        assert!(v("motor.r", &P::Double(2.0)).is_ok());
+        frozen.store(true, Ordering::SeqCst);
+        let e = v("motor.r", &P::Double(2.0)).unwrap_err();
+        assert!(e.contains("read-only") && e.contains("motor.r:=2"), "{e}");
+    }
+}
