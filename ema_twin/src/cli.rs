@@ -119,6 +119,19 @@ pub enum Command {
         #[arg(long, default_value_t = 1e-3)]
         tolerance: f64,
     },
+    /// The ROS 2 node: steps the twin in real time (or fast / scaled) and
+    /// publishes its state (see INTERFACE.md).
+    Run {
+        /// ROS arguments: `--ros-args [-r __node:=NAME] [-r __ns:=/NS]
+        /// [-r from:=to] [--params-file FILE] [-p name:=value]
+        /// [--log-level LEVEL]`.
+        #[arg(
+            value_name = "ROS_ARGS",
+            trailing_var_arg = true,
+            allow_hyphen_values = true
+        )]
+        ros_args: Vec<String>,
+    },
     /// Speed of the model: real-time factor and ns per control step.
     Bench {
         #[command(flatten)]

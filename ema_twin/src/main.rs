@@ -2,6 +2,7 @@
 
 mod cli;
 mod config;
+mod node;
 mod offline;
 mod plots;
 mod progress;
@@ -12,6 +13,9 @@ use ema_model::scenarios::LoadStep;
 
 fn main() {
     let cli = Cli::parse();
+    if let Command::Run { ros_args } = &cli.command {
+        std::process::exit(node::main(ros_args));
+    }
     let res = match &cli.command {
         Command::Transient { common, args } => offline::transient::run(common, args),
         Command::Hold {
@@ -27,6 +31,7 @@ fn main() {
             tolerance,
         } => offline::converge::run(common, *max_substeps, *tolerance),
         Command::Bench { common, repeat } => offline::bench::run(common, *repeat),
+        Command::Run { .. } => Ok(()), // handled above
     };
     if let Err(e) = res {
         eprintln!("ema_twin: error: {e}");

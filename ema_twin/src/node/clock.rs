@@ -67,10 +67,19 @@ mod tests {
     fn sim_time_starts_at_zero_wall_time_at_now() {
         let sim = TimeBase::start(TimeMode::Fast);
         assert!(sim.publishes_clock());
-        assert_eq!(sim.stamp(1_500_000_000), Time { sec: 1, nanosec: 500_000_000 });
+        assert_eq!(
+            sim.stamp(1_500_000_000),
+            Time {
+                sec: 1,
+                nanosec: 500_000_000
+            }
+        );
         let rt = TimeBase::start(TimeMode::Realtime);
         assert!(!rt.publishes_clock());
-        let now = SystemTime::now().duration_since(UNIX_EPOCH).unwrap().as_secs_f64();
+        let now = SystemTime::now()
+            .duration_since(UNIX_EPOCH)
+            .unwrap()
+            .as_secs_f64();
         assert!((rt.stamp(0).as_secs_f64() - now).abs() < 5.0);
     }
 }

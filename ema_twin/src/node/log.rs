@@ -8,9 +8,9 @@
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
+use ema_ros::ros2_client::builtin_interfaces::Time as RosoutTime;
 use ema_ros::ros2_client::log::LogLevel as RosoutLevel;
 use ema_ros::ros2_client::rosout::{NodeLoggingHandle, RosoutRaw};
-use ema_ros::ros2_client::ROSTime;
 use ema_ros::ros_args::{LogLevel as ArgLevel, RosArgs};
 
 /// Severity of a log record, ordered.
@@ -130,7 +130,7 @@ impl Logger {
         if let Ok(slot) = self.inner.rosout.lock() {
             if let Some(handle) = slot.as_ref() {
                 handle.rosout_raw(
-                    ROSTime::now().into(),
+                    RosoutTime::now(),
                     level.rosout(),
                     &self.inner.name,
                     text,
@@ -204,7 +204,13 @@ mod tests {
 
     #[test]
     fn level_follows_the_node_rule_first() {
-        let argv = ["--ros-args", "--log-level", "warn", "--log-level", "ema_twin:=debug"];
+        let argv = [
+            "--ros-args",
+            "--log-level",
+            "warn",
+            "--log-level",
+            "ema_twin:=debug",
+        ];
         let (args, _) = RosArgs::parse(argv).unwrap();
         assert_eq!(Level::from_args(&args, "ema_twin"), Level::Debug);
         assert_eq!(Level::from_args(&args, "other"), Level::Warn);

@@ -164,8 +164,14 @@ pub fn load(overrides: &[(String, ParameterValue)]) -> Result<NodeConfig, Params
     if let Ok(Value::Mapping(m)) = serde_yaml::to_value(&config.node) {
         flatten("node", &m, &mut declared);
     }
-    declared.push((FAULT_AT_START.to_owned(), ParameterValue::Boolean(fault_at_start)));
-    declared.push((USE_SIM_TIME.to_owned(), ParameterValue::Boolean(use_sim_time)));
+    declared.push((
+        FAULT_AT_START.to_owned(),
+        ParameterValue::Boolean(fault_at_start),
+    ));
+    declared.push((
+        USE_SIM_TIME.to_owned(),
+        ParameterValue::Boolean(use_sim_time),
+    ));
     Ok(NodeConfig {
         config,
         fault_at_start,
@@ -195,12 +201,13 @@ fn flatten(prefix: &str, map: &Mapping, out: &mut Vec<(String, ParameterValue)>)
     }
 }
 
+/// A parameter validator as `ros2-client` takes it.
+pub type Validator = dyn Fn(&str, &ParameterValue) -> Result<(), String> + Send + Sync;
+
 /// The parameter validator of the node: accepts the declarations made while
 /// the node is created, then (once `frozen` is set) refuses every set with
 /// the reason. `use_sim_time` is checked by `ros2-client` itself (any bool).
-pub fn read_only_validator(
-    frozen: Arc<AtomicBool>,
-) -> Box<dyn Fn(&str, &ParameterValue) -> Result<(), String> + Send + Sync> {
+pub fn read_only_validator(frozen: Arc<AtomicBool>) -> Box<Validator> {
     Box::new(move |name, value| {
         if !frozen.load(Ordering::SeqCst) {
             return Ok(());
@@ -226,7 +233,12 @@ mod tests {
     fn defaults_load_and_are_declared() {
         let c = load(&[]).unwrap();
         assert!(!c.fault_at_start);
-        let get = |n: &str| c.declared.iter().find(|(k, _)| k == n).map(|(_, v)| v.clone());
+        let get = |n: &str| {
+            c.declared
+                .iter()
+                .find(|(k, _)| k == n)
+                .map(|(_, v)| v.clone())
+        };
         assert_eq!(get("motor.r"), Some(P::Double(1.53)));
         assert_eq!(get("node.publish_rate"), Some(P::Double(1000.0)));
         assert_eq!(get("node.time_mode"), Some(P::String("realtime".into())));

@@ -103,9 +103,15 @@ mod tests {
     #[test]
     fn schedule_spaces_samples_evenly() {
         let s = Schedule::new(1000.0, 1e-4);
-        assert_eq!((0..4).map(|n| s.sample_of(n)).collect::<Vec<_>>(), [0, 10, 20, 30]);
+        assert_eq!(
+            (0..4).map(|n| s.sample_of(n)).collect::<Vec<_>>(),
+            [0, 10, 20, 30]
+        );
         let odd = Schedule::new(3000.0, 1e-4);
-        assert_eq!((0..4).map(|n| odd.sample_of(n)).collect::<Vec<_>>(), [0, 3, 7, 10]);
+        assert_eq!(
+            (0..4).map(|n| odd.sample_of(n)).collect::<Vec<_>>(),
+            [0, 3, 7, 10]
+        );
         let all = Schedule::new(10_000.0, 1e-4);
         assert_eq!(all.sample_of(7), 7);
         assert!((s.period(1e-4) - 1e-3).abs() < 1e-15);
