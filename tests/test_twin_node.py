@@ -394,8 +394,10 @@ def test_hardover_by_service_is_detected_then_reset(fault_twin, release_binary, 
     assert not any(m.confirmed for m in clean.monitors)
     assert secs(clean.header.stamp) > secs(flags.header.stamp), "node time must not go back"
     js = ros.wait_for_message(JointState, f"{ns}/joint_states")
-    # Harmonics on: the hold moves the output by up to 3.2 mrad (`ema_twin hold`: pos_err_max).
-    assert abs(js.position[1] - 0.14) < 4e-3 and abs(js.velocity[1]) < 0.05
+    # Harmonics on: the hold moves the output by up to 3.2 mrad (`ema_twin hold`: pos_err_max),
+    # at frequencies up to 46 Hz, so |velocity| <= 2*pi*46 Hz * 4 mrad (a sinusoid's bound).
+    assert abs(js.position[1] - 0.14) < 4e-3
+    assert abs(js.velocity[1]) < 2.0 * math.pi * 46.0 * 4e-3
     assert inject(ros, f"{ns}/ema/inject_fault", kind=0, vq=0.0, delay=100.0).accepted
     assert ros.call_service(Trigger, f"{ns}/ema/reset", Trigger.Request()).success
 

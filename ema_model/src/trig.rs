@@ -103,8 +103,13 @@ pub fn small_rotation(delta: f64) -> Phasor {
     } else {
         delta
     };
-    if d.abs() < 0.05 {
-        let d2 = d * d;
+    let d2 = d * d;
+    if d2 < 1.6e-5 {
+        // |d| < 4e-3 (sensor angle errors): truncation below 6e-18.
+        let c = 1.0 - d2 * (0.5 - d2 * (1.0 / 24.0));
+        let s = d * (1.0 - d2 * (1.0 / 6.0 - d2 * (1.0 / 120.0)));
+        Phasor { c, s }
+    } else if d2 < 2.5e-3 {
         // cos: 1 − d²/2 + d⁴/24 − d⁶/720 + d⁸/40320; sin: d − d³/6 + d⁵/120 − d⁷/5040
         let c = 1.0 - d2 * (0.5 - d2 * (1.0 / 24.0 - d2 * (1.0 / 720.0 - d2 / 40320.0)));
         let s = d * (1.0 - d2 * (1.0 / 6.0 - d2 * (1.0 / 120.0 - d2 / 5040.0)));

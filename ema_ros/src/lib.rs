@@ -10,7 +10,9 @@
 //! * [`node`]: [`RosNode`], typed entities from `ema_msgs` types;
 //! * [`qos`]: the suite's QoS profiles, never the crate defaults;
 //! * [`service`]: typed servers and clients with the Enhanced mapping;
-//! * [`shutdown`]: SIGINT / SIGTERM handling for an orderly stop.
+//! * [`shutdown`]: SIGINT / SIGTERM handling for an orderly stop;
+//! * [`monitoring`]: health monitors ([`ema_model::mon`]) as `MonitorFlags`
+//!   and `DiagnosticStatus`, shared by the twin and the monitor node.
 //!
 //! A typical node:
 //!
@@ -37,6 +39,7 @@
 
 pub mod context;
 pub mod error;
+pub mod monitoring;
 pub mod names;
 pub mod node;
 pub mod params;

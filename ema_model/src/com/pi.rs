@@ -24,6 +24,8 @@ pub struct Pi {
     ts: f64,
     /// `e^{−Kaw Ki Ts}`.
     aw_decay: f64,
+    /// `1/(Kaw Ki)` (0 when the product is negligible).
+    inv_a: f64,
     /// Integrator state `z` [in·s].
     pub z: f64,
 }
@@ -38,6 +40,11 @@ impl Pi {
             limit: p.limit,
             ts,
             aw_decay: (-p.kaw * p.ki * ts).exp(),
+            inv_a: if p.kaw * p.ki * ts < 1e-9 {
+                0.0
+            } else {
+                1.0 / (p.kaw * p.ki)
+            },
             z: 0.0,
         }
     }
@@ -57,11 +64,10 @@ impl Pi {
     /// unsaturated `u` and the finally applied `y` (see the module doc).
     #[inline]
     pub fn integrate(&mut self, e: f64, u: f64, y: f64) {
-        let a = self.kaw * self.ki;
-        if y == u || a * self.ts < 1e-9 {
+        if y == u || self.inv_a == 0.0 {
             self.z += self.ts * (e + self.kaw * (y - u));
         } else {
-            let z_inf = (e + self.kaw * (y - self.kp * e)) / a;
+            let z_inf = (e + self.kaw * (y - self.kp * e)) * self.inv_a;
             self.z = z_inf + (self.z - z_inf) * self.aw_decay;
         }
     }

@@ -4,9 +4,11 @@
 //! The harmonics are evaluated at every plant sub-step midpoint by rotating
 //! unit phasors (`e^{j(2π f_j t + φ_j)}`, renormalised once per control
 //! period), so no trigonometry runs in the inner step. The random part
-//! `[A8]` is a discrete-time process at `Ts`: white Gaussian noise through a
-//! 2nd-order Butterworth high-pass (`f_low`) and low-pass (`f_high`), scaled
-//! so that its stationary RMS is `random_rms`; it is held over the period.
+//! `[A8]` is a discrete-time process at `Ts`: white noise (uniform, unit
+//! variance: one draw per sample; after the band-pass, which averages some
+//! fifty samples, the process is Gaussian to the eye) through a 2nd-order
+//! Butterworth high-pass (`f_low`) and low-pass (`f_high`), scaled so that
+//! its stationary RMS is `random_rms`; it is held over the period.
 
 use crate::filters::Biquad;
 use crate::params::ModelParams;
@@ -47,13 +49,23 @@ impl Noise {
         let ts = p.sim.ts;
         let hp = Biquad::butterworth_highpass(p.load.random_f_low, ts);
         let lp = Biquad::butterworth_lowpass(p.load.random_f_high, ts);
-        // Stationary RMS of the filtered unit white noise = sqrt(Σ h[n]²).
+        // Stationary RMS of the filtered unit white noise = sqrt(Σ h[n]²),
+        // summed until a block of 1000 samples adds less than 1e-12.
         let (mut h1, mut h2) = (hp, lp);
-        let n = (40.0 / (p.load.random_f_low * ts)).ceil() as usize;
+        let n_max = (40.0 / (p.load.random_f_low * ts)).ceil() as usize;
         let mut energy = 0.0;
-        for k in 0..n {
-            let y = h2.step(h1.step(if k == 0 { 1.0 } else { 0.0 }));
-            energy += y * y;
+        let mut k = 0;
+        while k < n_max {
+            let mut block = 0.0;
+            for _ in 0..1000 {
+                let y = h2.step(h1.step(if k == 0 { 1.0 } else { 0.0 }));
+                block += y * y;
+                k += 1;
+            }
+            energy += block;
+            if k > 10_000 && block < 1e-12 * energy {
+                break;
+            }
         }
         let scale = if energy > 0.0 {
             p.load.random_rms / energy.sqrt()
@@ -70,7 +82,8 @@ impl Noise {
     }
 
     fn next(&mut self) -> f64 {
-        let w = self.rng.normal();
+        // Uniform in [−√3, √3): zero mean, unit variance.
+        let w = self.rng.symmetric(3f64.sqrt());
         self.scale * self.lp.step(self.hp.step(w))
     }
 
