@@ -132,6 +132,12 @@ pub enum Command {
         )]
         ros_args: Vec<String>,
     },
+    /// Bag commands (`record`, `play`).
+    #[command(flatten)]
+    Bag(crate::bag::BagCommand),
+    /// Analyses (`identify`, `compliance`, `sweep`, `montecarlo`, ...).
+    #[command(flatten)]
+    Analysis(crate::analysis::AnalysisCommand),
     /// Speed of the model: real-time factor and ns per control step.
     Bench {
         #[command(flatten)]

@@ -1,5 +1,7 @@
 //! `ema_twin`: the EMA digital twin's ROS 2 node and offline analyses.
 
+mod analysis;
+mod bag;
 mod cli;
 mod config;
 mod node;
@@ -31,6 +33,8 @@ fn main() {
             tolerance,
         } => offline::converge::run(common, *max_substeps, *tolerance),
         Command::Bench { common, repeat } => offline::bench::run(common, *repeat),
+        Command::Bag(cmd) => bag::run(cmd),
+        Command::Analysis(cmd) => analysis::run(cmd),
         Command::Run { .. } => Ok(()), // handled above
     };
     if let Err(e) = res {

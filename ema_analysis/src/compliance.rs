@@ -1,0 +1,1 @@
+//! compliance (to be written).

@@ -1,0 +1,1 @@
+//! identify (to be written).
