@@ -12,21 +12,25 @@ pub struct Phasor {
     pub s: f64,
 }
 
+impl std::ops::Mul for Phasor {
+    type Output = Phasor;
+
+    /// Product `e^{ja} e^{jb} = e^{j(a+b)}`.
+    #[inline]
+    fn mul(self, o: Phasor) -> Phasor {
+        Phasor {
+            c: self.c * o.c - self.s * o.s,
+            s: self.c * o.s + self.s * o.c,
+        }
+    }
+}
+
 impl Phasor {
     /// `e^{jθ}` by `sin_cos`.
     #[inline]
     pub fn new(theta: f64) -> Self {
         let (s, c) = theta.sin_cos();
         Self { c, s }
-    }
-
-    /// Product `e^{j(a+b)}`.
-    #[inline]
-    pub fn mul(self, o: Phasor) -> Phasor {
-        Phasor {
-            c: self.c * o.c - self.s * o.s,
-            s: self.c * o.s + self.s * o.c,
-        }
     }
 
     /// `e^{jnθ}` by binary exponentiation (error ~ n ε).
@@ -36,9 +40,9 @@ impl Phasor {
         let mut b = self;
         while n > 0 {
             if n & 1 == 1 {
-                r = r.mul(b);
+                r = r * b;
             }
-            b = b.mul(b);
+            b = b * b;
             n >>= 1;
         }
         r
@@ -48,7 +52,7 @@ impl Phasor {
     /// [`small_rotation`]`(δ)` (a Taylor series when the reduced `|δ| < 0.05`).
     #[inline]
     pub fn rotated(self, delta: f64) -> Phasor {
-        self.mul(small_rotation(delta))
+        self * small_rotation(delta)
     }
 }
 
@@ -68,7 +72,7 @@ impl PowerTable {
         let mut sq = [Phasor { c: 1.0, s: 0.0 }; 16];
         sq[0] = z;
         for k in 1..bits.min(16) as usize {
-            sq[k] = sq[k - 1].mul(sq[k - 1]);
+            sq[k] = sq[k - 1] * sq[k - 1];
         }
         Self { sq }
     }
@@ -86,7 +90,7 @@ impl PowerTable {
         let mut k = 0;
         while m != 0 {
             if m & 1 == 1 {
-                r = r.mul(self.sq[k]);
+                r = r * self.sq[k];
             }
             m >>= 1;
             k += 1;

@@ -126,27 +126,35 @@ impl RosNode {
         })
     }
 
+    /// The topic `name` (resolved: namespace, `~`, remaps) of type `T`, for
+    /// a `kind` of endpoint (`publisher`, `subscription`: for errors).
+    fn topic<T: RosType>(
+        &mut self,
+        kind: &str,
+        name: &str,
+        qos: &QosProfile,
+    ) -> Result<(ros2_client::dds::rustdds::Topic, String), RosError> {
+        let resolved = self.names.resolve_name(name)?;
+        let what = format!("{kind} {resolved} [{}]", T::TYPE_NAME);
+        match self
+            .node
+            .create_topic(&resolved, message_type_name::<T>(), qos)
+        {
+            Ok(topic) => Ok((topic, what)),
+            Err(source) => Err(RosError::Entity { what, source }),
+        }
+    }
+
     /// A publisher of `T` on `name` (resolved: namespace, `~`, remaps).
     pub fn publisher<T: RosType>(
         &mut self,
         name: &str,
         qos: &QosProfile,
     ) -> Result<Publisher<T>, RosError> {
-        let resolved = self.names.resolve_name(name)?;
-        let what = || format!("publisher {resolved} [{}]", T::TYPE_NAME);
-        let topic = self
-            .node
-            .create_topic(&resolved, message_type_name::<T>(), qos)
-            .map_err(|source| RosError::Entity {
-                what: what(),
-                source,
-            })?;
+        let (topic, what) = self.topic::<T>("publisher", name, qos)?;
         self.node
             .create_publisher(&topic, Some(qos.clone()))
-            .map_err(|source| RosError::Entity {
-                what: what(),
-                source,
-            })
+            .map_err(|source| RosError::Entity { what, source })
     }
 
     /// A subscription to `T` on `name` (resolved like [`Self::publisher`]).
@@ -155,21 +163,10 @@ impl RosNode {
         name: &str,
         qos: &QosProfile,
     ) -> Result<Subscription<T>, RosError> {
-        let resolved = self.names.resolve_name(name)?;
-        let what = || format!("subscription {resolved} [{}]", T::TYPE_NAME);
-        let topic = self
-            .node
-            .create_topic(&resolved, message_type_name::<T>(), qos)
-            .map_err(|source| RosError::Entity {
-                what: what(),
-                source,
-            })?;
+        let (topic, what) = self.topic::<T>("subscription", name, qos)?;
         self.node
             .create_subscription(&topic, Some(qos.clone()))
-            .map_err(|source| RosError::Entity {
-                what: what(),
-                source,
-            })
+            .map_err(|source| RosError::Entity { what, source })
     }
 
     /// A server of `S` on `name`, with the Enhanced service mapping.

@@ -3,7 +3,7 @@
 //! `node` group.
 
 use ema_model::params::{
-    apply_override, parse_scalar, ros_parameters, ModelParams, ParamError, DEFAULT_PARAMS_YAML,
+    apply_override, merge, parse_scalar, ros_parameters, ModelParams, ParamError, DEFAULT_PARAMS_YAML,
 };
 use serde::{Deserialize, Serialize};
 use serde_yaml::{Mapping, Value};
@@ -170,17 +170,6 @@ fn serde_path_to_error_node(v: Value) -> Result<NodeParams, ParamError> {
         key: "node".into(),
         reason: e.to_string(),
     })
-}
-
-fn merge(dst: &mut Mapping, src: &Mapping) {
-    for (k, v) in src {
-        match (dst.get_mut(k), v) {
-            (Some(Value::Mapping(d)), Value::Mapping(s)) => merge(d, s),
-            _ => {
-                dst.insert(k.clone(), v.clone());
-            }
-        }
-    }
 }
 
 #[cfg(test)]

@@ -93,6 +93,20 @@ fn color(i: usize) -> RGBColor {
     P[i % P.len()]
 }
 
+/// An axis tick: at most 6 significant digits, no trailing zeros.
+fn tick_label(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let digits = (5 - v.abs().log10().floor() as i32).clamp(0, 12) as usize;
+    let s = format!("{v:.digits$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_owned()
+    } else {
+        s
+    }
+}
+
 fn range(vals: impl Iterator<Item = f64>) -> (f64, f64) {
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     for v in vals.filter(|v| v.is_finite()) {
@@ -130,40 +144,15 @@ pub fn stacked(
         let (x0, x1) = range(panel.series.iter().flat_map(|s| s.x.iter().copied()));
         let (y0, y1) = range(panel.series.iter().flat_map(|s| s.y.iter().copied()));
         let xl = if k + 1 == panels.len() { xlabel } else { "" };
-        if panel.log_x {
-            let mut chart = ChartBuilder::on(area)
-                .margin(8)
-                .x_label_area_size(36)
-                .y_label_area_size(80)
-                .build_cartesian_2d((x0.max(1e-9)..x1).log_scale(), y0..y1)
-                .map_err(|e| err(&e))?;
-            chart
-                .configure_mesh()
-                .x_desc(xl)
-                .y_desc(panel.ylabel.as_str())
-                .label_style(("sans-serif", 14))
-                .draw()
-                .map_err(|e| err(&e))?;
-            for s in &panel.series {
-                let c = color(s.color);
-                chart
-                    .draw_series(LineSeries::new(
-                        s.x.iter().copied().zip(s.y.iter().copied()),
-                        c.stroke_width(2),
-                    ))
-                    .map_err(|e| err(&e))?
-                    .label(s.label.clone())
-                    .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], c.stroke_width(2)));
-            }
-            chart
-                .configure_series_labels()
-                .background_style(WHITE.mix(0.8))
-                .border_style(BLACK)
-                .label_font(("sans-serif", 14))
-                .draw()
-                .map_err(|e| err(&e))?;
-            continue;
-        }
+        // A log-x panel is drawn on a linear axis of log10(x), labelled
+        // with x itself, so both kinds share one drawing path.
+        let fx = |x: f64| if panel.log_x { x.max(1e-300).log10() } else { x };
+        let (x0, x1) = if panel.log_x {
+            (fx(x0.max(1e-9)), fx(x1.max(1e-9)))
+        } else {
+            (x0, x1)
+        };
+        let label_x = |v: &f64| tick_label(if panel.log_x { 10f64.powf(*v) } else { *v });
         let mut chart = ChartBuilder::on(area)
             .margin(8)
             .x_label_area_size(36)
@@ -173,6 +162,7 @@ pub fn stacked(
         chart
             .configure_mesh()
             .x_desc(xl)
+            .x_label_formatter(&label_x)
             .y_desc(panel.ylabel.as_str())
             .label_style(("sans-serif", 14))
             .draw()
@@ -181,7 +171,7 @@ pub fn stacked(
             let c = color(s.color);
             chart
                 .draw_series(LineSeries::new(
-                    s.x.iter().copied().zip(s.y.iter().copied()),
+                    s.x.iter().map(|&x| fx(x)).zip(s.y.iter().copied()),
                     c.stroke_width(2),
                 ))
                 .map_err(|e| err(&e))?
@@ -191,13 +181,16 @@ pub fn stacked(
         for (i, m) in markers.iter().enumerate() {
             let c = if i % 2 == 0 { BLACK } else { RGBColor(120, 120, 120) };
             chart
-                .draw_series(LineSeries::new([(m.x, y0), (m.x, y1)], c.stroke_width(1)))
+                .draw_series(LineSeries::new(
+                    [(fx(m.x), y0), (fx(m.x), y1)],
+                    c.stroke_width(1),
+                ))
                 .map_err(|e| err(&e))?;
             if k == 0 {
                 chart
                     .draw_series(std::iter::once(Text::new(
                         m.label.clone(),
-                        (m.x, y1),
+                        (fx(m.x), y1),
                         ("sans-serif", 14).into_font().color(&c),
                     )))
                     .map_err(|e| err(&e))?;

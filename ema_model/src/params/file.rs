@@ -67,8 +67,9 @@ pub fn ros_parameters(text: &str, node_name: &str) -> Result<Mapping, ParamError
     Ok(out)
 }
 
-/// Deep-merges `src` into `dst` (mappings merge, everything else replaces).
-fn merge(dst: &mut Mapping, src: &Mapping) {
+/// Deep-merges `src` into `dst` (mappings merge, everything else replaces):
+/// how a later parameter file layers on an earlier one.
+pub fn merge(dst: &mut Mapping, src: &Mapping) {
     for (k, v) in src {
         match (dst.get_mut(k), v) {
             (Some(Value::Mapping(d)), Value::Mapping(s)) => merge(d, s),

@@ -11,7 +11,7 @@ mod file;
 mod groups;
 mod validate;
 
-pub use file::{apply_override, parse_scalar, ros_parameters, ParamSource};
+pub use file::{apply_override, merge, parse_scalar, ros_parameters, ParamSource};
 pub use groups::*;
 pub use validate::ParamError;
 
@@ -21,7 +21,7 @@ use serde::{Deserialize, Serialize};
 pub const DEFAULT_PARAMS_YAML: &str = include_str!("../../../ema_twin/config/default.yaml");
 
 /// All parameters of the model, grouped as in the parameter file.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ModelParams {
     /// Time step and RNG seed.
@@ -50,26 +50,6 @@ pub struct ModelParams {
     pub initial: InitialParams,
     /// The reference failure scenario of MODEL.md §7.3.
     pub scenario: ScenarioParams,
-}
-
-impl Default for ModelParams {
-    fn default() -> Self {
-        Self {
-            sim: SimParams::default(),
-            motor: MotorParams::default(),
-            drivetrain: DrivetrainParams::default(),
-            brakes: BrakeParams::default(),
-            inverter: InverterParams::default(),
-            thermal: ThermalParams::default(),
-            load: LoadParams::default(),
-            sensors: SensorParams::default(),
-            control: ControlParams::default(),
-            ses: SesParams::default(),
-            monitors: MonitorParams::default(),
-            initial: InitialParams::default(),
-            scenario: ScenarioParams::default(),
-        }
-    }
 }
 
 impl ModelParams {

@@ -420,7 +420,7 @@ impl Cogging {
         for &(a, n, ph) in &self.terms {
             let zn = table.pow(n);
             sum += a * match ph {
-                Some(ph) => zn.mul(ph).s,
+                Some(ph) => (zn * ph).s,
                 None => zn.s,
             };
         }
