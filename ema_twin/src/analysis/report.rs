@@ -1,19 +1,258 @@
-//! `ema_twin report` (to be written).
+//! `ema_twin report`: regenerates `docs/report.md` and its figures under
+//! `docs/report/` by running the other subcommands as subprocesses of this
+//! same binary (`--json` and `--plot`), then writing markdown with every
+//! figure beside the command that made it.
+//!
+//! A command that fails (e.g. `identify` not implemented yet) does not stop
+//! the report: its section says so, with the command and its error, the
+//! rest is written, and the command then exits with status 2 naming the
+//! incomplete sections (so CI notices a missing section).
+
+mod sections;
 
 use crate::cli::Common;
 use crate::offline::OfflineError;
+use crate::progress::Progress;
+use serde_json::Value;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::Instant;
 
 /// Options of `report`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
     #[command(flatten)]
     pub common: Common,
+    /// A smaller campaign and coarser grids (minutes → seconds).
+    #[arg(long)]
+    pub quick: bool,
+    /// Documentation directory: writes `DIR/report.md` and `DIR/report/*.png`.
+    #[arg(long, value_name = "DIR", default_value = "docs")]
+    pub out: PathBuf,
+    /// Transients of the Monte Carlo section (default 1000, 200 with --quick).
+    #[arg(long, value_name = "N")]
+    pub mc_n: Option<u64>,
+}
+
+/// The outcome of one subprocess.
+pub struct Run {
+    /// The command line as shown in the report.
+    pub shown: String,
+    /// Parsed stdout JSON, or the error text.
+    pub out: Result<Value, String>,
+    /// Its stdout as printed.
+    pub stdout: String,
+    /// Its stderr (benchmark lines, warnings).
+    pub stderr: String,
+    /// Wall time [s].
+    pub wall: f64,
+}
+
+/// Runs subcommands of this binary and collects the report.
+pub struct Ctx {
+    exe: PathBuf,
+    common: Vec<String>,
+    /// `DIR/report` (figures).
+    pub fig_dir: PathBuf,
+    /// Markdown being written.
+    pub md: String,
+    /// Sections that failed.
+    pub failed: Vec<String>,
+    /// Quick mode.
+    pub quick: bool,
+    /// Monte Carlo size.
+    pub mc_n: u64,
+    progress: Progress,
+    done: usize,
+    total: usize,
+}
+
+impl Ctx {
+    /// Path of a figure file and its markdown link target.
+    pub fn fig(&self, name: &str) -> (String, String) {
+        (
+            self.fig_dir.join(name).display().to_string(),
+            format!("report/{name}"),
+        )
+    }
+
+    /// Runs `ema_twin ARGS... --json` (plus the common options), parsing
+    /// stdout as JSON.
+    pub fn run(&mut self, args: &[&str]) -> Run {
+        let mut argv: Vec<String> = args.iter().map(|s| s.to_string()).collect();
+        argv.push("--json".into());
+        argv.extend(self.common.iter().cloned());
+        let shown = format!(
+            "ema_twin {}",
+            args.iter()
+                .map(|a| a.replace(&format!("{}/", self.fig_dir.display()), "docs/report/"))
+                .collect::<Vec<_>>()
+                .join(" ")
+        );
+        let t0 = Instant::now();
+        let out = Command::new(&self.exe).args(&argv).output();
+        let wall = t0.elapsed().as_secs_f64();
+        self.done += 1;
+        self.progress
+            .set(self.done as f64 / self.total.max(1) as f64);
+        match out {
+            Err(e) => Run {
+                shown,
+                out: Err(format!("cannot start: {e}")),
+                stdout: String::new(),
+                stderr: String::new(),
+                wall,
+            },
+            Ok(o) => {
+                let stderr = String::from_utf8_lossy(&o.stderr).trim().to_string();
+                let stdout = String::from_utf8_lossy(&o.stdout).to_string();
+                let out = if !o.status.success() {
+                    Err(format!(
+                        "exit status {}: {}",
+                        o.status.code().unwrap_or(-1),
+                        last_lines(&stderr)
+                    ))
+                } else {
+                    serde_json::from_str::<Value>(stdout.trim())
+                        .map_err(|e| format!("stdout is not JSON: {e}"))
+                };
+                Run {
+                    shown,
+                    out,
+                    stdout,
+                    stderr,
+                    wall,
+                }
+            }
+        }
+    }
+
+    /// Appends markdown.
+    pub fn push(&mut self, s: &str) {
+        self.md.push_str(s);
+    }
+
+    /// Records a failed command in its section, visibly.
+    pub fn fail(&mut self, section: &str, r: &Run) {
+        let e = r.out.as_ref().err().cloned().unwrap_or_default();
+        let _ = write!(
+            self.md,
+            "\n> **MISSING — this part of the section could not be generated.** `{}` failed: {}\n\n",
+            r.shown,
+            e.replace('\n', " ")
+        );
+        if !self.failed.iter().any(|s| s == section) {
+            self.failed.push(section.to_string());
+        }
+    }
+}
+
+fn last_lines(s: &str) -> String {
+    let lines: Vec<&str> = s.lines().filter(|l| !l.trim().is_empty()).collect();
+    lines[lines.len().saturating_sub(3)..].join(" / ")
+}
+
+/// Formats `v[key] * scale` with `dec` decimals, `—` when null/missing.
+pub fn num(v: &Value, key: &str, scale: f64, dec: usize) -> String {
+    match v.get(key).and_then(Value::as_f64) {
+        Some(x) => format!("{:.*}", dec, x * scale),
+        None => "—".into(),
+    }
+}
+
+/// A string field, `—` when null/missing; lists joined with ", ".
+pub fn text(v: &Value, key: &str) -> String {
+    match v.get(key) {
+        Some(Value::String(s)) => s.clone(),
+        Some(Value::Array(a)) if a.is_empty() => "none".into(),
+        Some(Value::Array(a)) => a
+            .iter()
+            .filter_map(Value::as_str)
+            .collect::<Vec<_>>()
+            .join(", "),
+        _ => "—".into(),
+    }
 }
 
 /// Runs `report`.
-pub fn run(_a: &Args) -> Result<(), OfflineError> {
-    Err(OfflineError::Option {
+pub fn run(a: &Args) -> Result<(), OfflineError> {
+    if a.common.json {
+        return Err(OfflineError::Option {
+            option: "--json",
+            reason: "report writes markdown; it has no JSON output".into(),
+        });
+    }
+    if a.mc_n == Some(0) {
+        return Err(OfflineError::Option {
+            option: "--mc-n",
+            reason: "must be >= 1".into(),
+        });
+    }
+    // The common options are checked once here (a bad -p fails before
+    // anything is written) and then passed to every subcommand.
+    crate::offline::load_config(&a.common)?;
+    let exe = std::env::current_exe().map_err(|e| OfflineError::Option {
         option: "report",
-        reason: "not implemented yet".into(),
+        reason: format!("cannot locate this executable: {e}"),
+    })?;
+    let fig_dir = a.out.join("report");
+    std::fs::create_dir_all(&fig_dir).map_err(|e| OfflineError::Write {
+        path: fig_dir.display().to_string(),
+        source: e,
+    })?;
+    let mut common = Vec::new();
+    if let Some(p) = &a.common.params {
+        common.push("--params".to_string());
+        common.push(p.display().to_string());
+    }
+    for s in &a.common.set {
+        common.push("-p".into());
+        common.push(s.clone());
+    }
+    let t0 = Instant::now();
+    let mut ctx = Ctx {
+        exe,
+        common,
+        fig_dir,
+        md: String::new(),
+        failed: Vec::new(),
+        quick: a.quick,
+        mc_n: a.mc_n.unwrap_or(if a.quick { 200 } else { 1000 }),
+        progress: Progress::new("report"),
+        done: 0,
+        total: sections::COMMANDS,
+    };
+    sections::header(&mut ctx, a);
+    sections::model_core(&mut ctx);
+    sections::identify(&mut ctx);
+    sections::compliance(&mut ctx);
+    sections::sweeps(&mut ctx);
+    sections::montecarlo(&mut ctx);
+    let wall = t0.elapsed().as_secs_f64();
+    sections::footer(&mut ctx, wall);
+    let md_path = a.out.join("report.md");
+    write_file(&md_path, &ctx.md)?;
+    let failed = std::mem::take(&mut ctx.failed);
+    drop(ctx);
+    eprintln!("report: wrote {} in {:.1} s", md_path.display(), wall);
+    if failed.is_empty() {
+        Ok(())
+    } else {
+        Err(OfflineError::Option {
+            option: "report",
+            reason: format!(
+                "incomplete: {} (their sections in {} say MISSING)",
+                failed.join(", "),
+                md_path.display()
+            ),
+        })
+    }
+}
+
+fn write_file(path: &Path, text: &str) -> Result<(), OfflineError> {
+    std::fs::write(path, text).map_err(|e| OfflineError::Write {
+        path: path.display().to_string(),
+        source: e,
     })
 }

@@ -1,0 +1,114 @@
+//! The Table 3 comparison: configured ("true") value, identified value,
+//! relative error and the test that identified it.
+
+use super::{Identified, Value};
+use ema_model::params::ModelParams;
+use serde::Serialize;
+
+/// The identified parameters, in table order (JSON names).
+pub const PARAMETER_NAMES: [&str; 16] = [
+    "L",
+    "R",
+    "lambda_m",
+    "J_m",
+    "T_sfm",
+    "omega_sfm",
+    "d_vfm",
+    "J_o",
+    "T_sfo",
+    "omega_sfo",
+    "d_vfo",
+    "k_b",
+    "d_b",
+    "T_hd1",
+    "T_hd2",
+    "T_hd3",
+];
+
+/// One row of the table.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ParamRow {
+    /// Parameter name (one of [`PARAMETER_NAMES`]).
+    pub name: &'static str,
+    /// Configured value (SI).
+    #[serde(rename = "true")]
+    pub truth: f64,
+    /// Identified value (SI); the configured value when `test` is `None`.
+    pub identified: f64,
+    /// `(identified − true) / |true|`.
+    pub rel_error: f64,
+    /// The test (1–5) that identified it; `None`: not identified (no data).
+    pub test: Option<u8>,
+}
+
+/// Unit of a parameter (for printing).
+pub fn unit(name: &str) -> &'static str {
+    match name {
+        "L" => "H",
+        "R" => "ohm",
+        "lambda_m" => "V s/rad",
+        "J_m" | "J_o" => "kg m^2",
+        "T_sfm" | "T_sfo" | "T_hd1" | "T_hd2" | "T_hd3" => "N m",
+        "omega_sfm" | "omega_sfo" => "rad/s",
+        "d_vfm" | "d_vfo" | "d_b" => "N m s/rad",
+        "k_b" => "N m/rad",
+        _ => "",
+    }
+}
+
+/// The table for the identification `id` against the configured `truth`.
+/// `T_hd_i` compares the harmonic of index `nhd_i` (0 when it was not found).
+pub fn table(id: &Identified, truth: &ModelParams) -> Vec<ParamRow> {
+    let m = &truth.motor;
+    let d = &truth.drivetrain;
+    let row = |name: &'static str, t: f64, v: Value| ParamRow {
+        name,
+        truth: t,
+        identified: v.value,
+        rel_error: rel(v.value, t),
+        test: v.test,
+    };
+    let mut rows = vec![
+        row("L", m.l, id.l),
+        row("R", m.r, id.r),
+        row("lambda_m", m.lambda_m, id.lambda_m),
+        row("J_m", m.j_m, id.j_m),
+        row("T_sfm", m.t_sfm, id.t_sfm),
+        row("omega_sfm", m.omega_sfm, id.omega_sfm),
+        row("d_vfm", m.d_vfm, id.d_vfm),
+        row("J_o", d.j_o, id.j_o),
+        row("T_sfo", d.t_sfo, id.t_sfo),
+        row("omega_sfo", d.omega_sfo, id.omega_sfo),
+        row("d_vfo", d.d_vfo, id.d_vfo),
+        row("k_b", truth.brakes.k_b, id.k_b),
+        row("d_b", truth.brakes.d_b, id.d_b),
+    ];
+    for (i, name) in ["T_hd1", "T_hd2", "T_hd3"].into_iter().enumerate() {
+        let t = m.cogging_amplitudes.get(i).copied().unwrap_or(0.0);
+        let n = m.cogging_indices.get(i).copied();
+        let found = id
+            .cogging
+            .iter()
+            .find(|h| Some(h.index) == n)
+            .map(|h| h.amplitude)
+            .unwrap_or(0.0);
+        let v = Value {
+            value: found,
+            test: id.cogging_identified.then_some(5),
+        };
+        rows.push(row(name, t, v));
+    }
+    rows
+}
+
+fn rel(v: f64, t: f64) -> f64 {
+    if t == 0.0 {
+        if v == 0.0 {
+            0.0
+        } else {
+            f64::INFINITY
+        }
+    } else {
+        (v - t) / t.abs()
+    }
+}

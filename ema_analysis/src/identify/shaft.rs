@@ -1,0 +1,86 @@
+//! The shaft torque reconstructed from the measured angles and the
+//! drivetrain's design / FEM data (Table 3: `τg`, `ksmin`, `γk`, `θomax`,
+//! `ds`, `εp` are not identified by tests 1–5):
+//!
+//! ```text
+//! δ  = θm/τg − θo                                   [rad]
+//! Ts = ks(θo) dz(δ, εp/2) + ds (ωm/τg − ωo)          in contact (|δ| > εp/2), else 0   [N·m]
+//! ks(θo) = ksmin + γk (θomax² − θo²)   (ksmin beyond the stroke)
+//! ```
+
+use ema_model::params::ModelParams;
+
+/// The known (design / FEM / datasheet) constants the estimators use.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Design {
+    /// Pole pairs `nd`.
+    pub pole_pairs: f64,
+    /// Gear ratio `τg`.
+    pub tau_g: f64,
+    /// Stiffness at the stroke end `ksmin` [N·m/rad].
+    pub k_s_min: f64,
+    /// Stiffness curve `γk` [N·m/rad³].
+    pub gamma_k: f64,
+    /// End of the working stroke `θomax` [rad].
+    pub theta_o_max: f64,
+    /// Drivetrain damping `ds` [N·m·s/rad].
+    pub d_s: f64,
+    /// Freeplay `εp` [rad].
+    pub freeplay: f64,
+}
+
+impl Design {
+    /// From the configured parameters.
+    pub fn from_params(p: &ModelParams) -> Self {
+        let d = &p.drivetrain;
+        Self {
+            pole_pairs: p.motor.pole_pairs as f64,
+            tau_g: d.tau_g,
+            k_s_min: d.k_s_min,
+            gamma_k: d.gamma_k,
+            theta_o_max: d.theta_o_max,
+            d_s: d.d_s,
+            freeplay: d.freeplay,
+        }
+    }
+
+    /// Deformation `δ` [rad].
+    pub fn deformation(&self, theta_m: f64, theta_o: f64) -> f64 {
+        theta_m / self.tau_g - theta_o
+    }
+
+    /// Whether the drivetrain is in contact at deformation `delta`.
+    pub fn in_contact(&self, delta: f64) -> bool {
+        delta.abs() > 0.5 * self.freeplay
+    }
+
+    /// Stiffness `ks(θo)` [N·m/rad].
+    pub fn stiffness(&self, theta_o: f64) -> f64 {
+        let x2 = theta_o * theta_o;
+        let m2 = self.theta_o_max * self.theta_o_max;
+        if x2 >= m2 {
+            self.k_s_min
+        } else {
+            self.k_s_min + self.gamma_k * (m2 - x2)
+        }
+    }
+
+    /// `Ts` [N·m] from angles [rad] and speeds [rad/s].
+    pub fn shaft_torque(&self, theta_m: f64, theta_o: f64, omega_m: f64, omega_o: f64) -> f64 {
+        self.shaft_torque_at(
+            self.deformation(theta_m, theta_o),
+            theta_o,
+            omega_m / self.tau_g - omega_o,
+        )
+    }
+
+    /// `Ts` [N·m] at deformation `delta` [rad], output angle `theta_o`
+    /// [rad] and deformation rate `d_omega = ωm/τg − ωo` [rad/s].
+    pub fn shaft_torque_at(&self, delta: f64, theta_o: f64, d_omega: f64) -> f64 {
+        let half = 0.5 * self.freeplay;
+        if delta.abs() <= half {
+            return 0.0;
+        }
+        self.stiffness(theta_o) * (delta - half * delta.signum()) + self.d_s * d_omega
+    }
+}

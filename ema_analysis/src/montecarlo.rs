@@ -1,1 +1,0 @@
-//! montecarlo (to be written).

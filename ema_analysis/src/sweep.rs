@@ -1,1 +1,0 @@
-//! sweep (to be written).

@@ -1,0 +1,78 @@
+"""`ema_twin identify` end to end: the JSON contract, the bag path (write the
+virtual campaign as bags, identify from them, same parameters) and the
+refusal of a bag without the needed topics."""
+
+import json
+from pathlib import Path
+
+import pytest
+from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.typesys import Stores, get_typestore
+
+NAMES = ["L", "R", "lambda_m", "J_m", "T_sfm", "omega_sfm", "d_vfm", "J_o", "T_sfo",
+         "omega_sfo", "d_vfo", "k_b", "d_b", "T_hd1", "T_hd2", "T_hd3"]
+
+
+def run(processes, release_binary, name, *args, timeout=120.0):
+    p = processes.start(name, [release_binary("ema_twin"), "identify", *args])
+    code = p.wait(timeout)
+    assert code is not None, f"identify did not finish in {timeout} s\n{p.tail()}"
+    return code, p
+
+
+def parameters(p):
+    out = json.loads(p.stdout())
+    return out, {x["name"]: x for x in out["parameters"]}
+
+
+def test_json_contract_and_bag_round_trip(processes, release_binary, tmp_path: Path):
+    bags = tmp_path / "bags"
+    code, p = run(processes, release_binary, "virtual", "--json", "--write-bag", bags)
+    assert code == 0, p.tail()
+    out, direct = parameters(p)
+    assert [x["name"] for x in out["parameters"]] == NAMES
+    for x in out["parameters"]:
+        assert set(x) == {"name", "true", "identified", "rel_error", "test"}
+        # The issue's bound with ideal sensors.
+        assert abs(x["rel_error"]) <= 0.02, x
+        assert x["test"] in (1, 3, 4, 5), x
+    runs = sorted(d.name for d in bags.iterdir())
+    assert runs == ["test1-a", "test1-b", "test2-a", "test2-b", "test3", "test4", "test5"]
+
+    code, p = run(processes, release_binary, "from_bags", "--json", "--bag", bags)
+    assert code == 0, p.tail()
+    out, from_bag = parameters(p)
+    assert out["sensors"] == "recorded"
+    for name in NAMES:
+        a, b = direct[name], from_bag[name]
+        assert b["test"] == a["test"], name
+        assert b["identified"] == pytest.approx(a["identified"], rel=1e-9), name
+
+    # One run alone: only its parameters are identified, the rest keep the configured values.
+    code, p = run(processes, release_binary, "one_bag", "--json", "--bag", bags / "test3")
+    assert code == 0, p.tail()
+    _, one = parameters(p)
+    assert one["lambda_m"]["test"] == 3
+    assert one["lambda_m"]["identified"] == pytest.approx(direct["lambda_m"]["identified"], rel=1e-12)
+    assert one["R"]["test"] is None and one["R"]["identified"] == one["R"]["true"]
+
+
+def test_bag_without_the_topics_is_refused(processes, release_binary, tmp_path: Path):
+    store = get_typestore(Stores.ROS2_JAZZY)
+    Float64 = store.types["std_msgs/msg/Float64"]
+    bag = tmp_path / "other"
+    with Writer(bag, version=9, storage_plugin=StoragePlugin.MCAP) as w:
+        conn = w.add_connection("/ema/flap_cmd", Float64.__msgtype__, typestore=store)
+        w.write(conn, 1, store.serialize_cdr(Float64(data=0.1), Float64.__msgtype__))
+    code, p = run(processes, release_binary, "refused", "--bag", bag, "--test", "4")
+    assert code == 2, p.tail()
+    err = p.stderr()
+    assert "/joint_states" in err and "/ema/currents" in err, err
+    assert p.stdout() == ""
+
+
+def test_bad_options_are_refused(processes, release_binary, tmp_path: Path):
+    code, p = run(processes, release_binary, "sensors_with_bag", "--bag", tmp_path, "--sensors", "table1")
+    assert code == 2 and "--sensors" in p.stderr(), p.tail()
+    code, p = run(processes, release_binary, "missing", "--bag", tmp_path / "nope")
+    assert code == 2 and "does not exist" in p.stderr(), p.tail()
