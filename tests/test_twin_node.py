@@ -363,7 +363,8 @@ def test_hardover_by_service_is_detected_then_reset(fault_twin, release_binary, 
     ns = "/hv"
     offline = offline_t_fd(release_binary, "initial.theta_o=0.14")
     start = ros.wait_for_message(JointState, f"{ns}/joint_states", timeout=15.0)
-    assert abs(start.position[1] - 0.14) < 1e-3
+    # The Table 2 harmonics move the held output by up to 3.2 mrad (`ema_twin hold`: pos_err_max).
+    assert abs(start.position[1] - 0.14) < 4e-3
     time.sleep(0.5)  # let it settle a little more under the harmonics
     response = inject(ros, f"{ns}/ema/inject_fault", kind=InjectFault.Request.HARDOVER, vq=-28.0, vd=0.0, delay=0.0)
     assert response.accepted, response.message

@@ -6,9 +6,11 @@
 //! Statuses, all with `hardware_id = node.hardware_id`:
 //!
 //! * `<node>: <monitor>` for each of the six MON-lane monitors, in message
-//!   order: OK; WARN while the symptom is present; ERROR once confirmed
-//!   (latched); STALE for a missing input (never in the twin). Values:
-//!   `value`, `limit`, `unit`, `symptom`, `counter`, `counter_limit`,
+//!   order, built by [`ema_ros::monitoring::MonitorDiagnostics`] exactly as
+//!   the `ema_monitor` node builds its own: OK; WARN while the symptom is
+//!   present; ERROR once confirmed (latched); STALE for a missing input
+//!   (never in the twin). Values: `value`, `limit`, `unit`, `symptom`,
+//!   `counter`, `counter_limit`, `persistence [s]`, `persistence_limit [s]`,
 //!   `confirmed`, `stale`, `first`.
 //! * `<node>: command inputs`: the refused-input counters of `ema/flap_cmd`
 //!   and `ema/load_cmd`, the values in force and the last refusal's reason;
@@ -20,10 +22,9 @@
 //!   1 % of the publishes since the last array were late), model and node time.
 
 use std::cell::RefCell;
-use std::fmt::Display;
 
-use ema_model::mon::MonitorState;
-use ema_msgs::std_types::{DiagnosticArray, DiagnosticStatus, Header, KeyValue, Time};
+use ema_msgs::std_types::{DiagnosticArray, DiagnosticStatus, Header, Time};
+use ema_ros::monitoring::{kv, monitor_levels, MonitorDiagnostics, ERROR, OK, WARN};
 
 use super::commands::InputStats;
 use super::model::Snapshot;
@@ -31,11 +32,6 @@ use super::timing::TimingStats;
 
 /// Least node time between two arrays sent on a change [ns] (20 ms).
 pub const HOLDOFF_NS: i64 = 20_000_000;
-
-const OK: u8 = DiagnosticStatus::OK;
-const WARN: u8 = DiagnosticStatus::WARN;
-const ERROR: u8 = DiagnosticStatus::ERROR;
-const STALE: u8 = DiagnosticStatus::STALE;
 
 /// What a change is detected on.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -48,30 +44,10 @@ struct Signature {
     resets: u32,
 }
 
-fn monitor_level(m: &MonitorState) -> u8 {
-    if m.confirmed {
-        ERROR
-    } else if m.stale {
-        STALE
-    } else if m.symptom {
-        WARN
-    } else {
-        OK
-    }
-}
-
-fn kv(key: &str, value: impl Display) -> KeyValue {
-    KeyValue {
-        key: key.to_owned(),
-        value: value.to_string(),
-    }
-}
-
 /// Decides when to publish and builds the arrays.
 #[derive(Debug)]
 pub struct Diagnostics {
-    prefix: String,
-    hardware_id: String,
+    monitors: MonitorDiagnostics,
     mode: &'static str,
     period_ns: i64,
     last_sent_ns: Option<i64>,
@@ -82,16 +58,17 @@ pub struct Diagnostics {
 
 impl Diagnostics {
     /// For node `node_name`, `hardware_id`, time mode name `mode`, period
-    /// `period_s` [s of node time].
+    /// `period_s` [s of node time]; the monitors' counters are in samples of
+    /// `ts` [s] (`sim.ts`).
     pub fn new(
         node_name: &str,
         hardware_id: &str,
         mode: &'static str,
         period_s: f64,
+        ts: f64,
     ) -> Diagnostics {
         Diagnostics {
-            prefix: format!("{node_name}: "),
-            hardware_id: hardware_id.to_owned(),
+            monitors: MonitorDiagnostics::new(node_name, hardware_id, ts),
             mode,
             period_ns: (period_s * 1e9).round() as i64,
             last_sent_ns: None,
@@ -105,7 +82,7 @@ impl Diagnostics {
     pub fn due(&mut self, s: &Snapshot, inputs: &[RefCell<InputStats>; 2]) -> bool {
         let x = &s.sample;
         let sig = Signature {
-            levels: s.monitors.map(|m| monitor_level(&m)),
+            levels: monitor_levels(&s.monitors),
             first: s.first,
             flags: [
                 x.fault_detected,
@@ -147,10 +124,8 @@ impl Diagnostics {
     ) -> DiagnosticArray {
         self.last_sent_ns = Some(s.node_ns);
         self.pending = false;
-        let mut status = Vec::with_capacity(8);
-        for m in &s.monitors {
-            status.push(self.monitor_status(m, s.first == Some(m.id)));
-        }
+        let mut status = self.monitors.statuses(&s.monitors, s.first);
+        status.reserve(2);
         status.push(self.inputs_status(inputs));
         status.push(self.twin_status(s, &stamp_of));
         self.last_timing = s.timing;
@@ -161,49 +136,6 @@ impl Diagnostics {
             },
             status,
         }
-    }
-
-    fn status(
-        &self,
-        name: &str,
-        level: u8,
-        message: String,
-        values: Vec<KeyValue>,
-    ) -> DiagnosticStatus {
-        DiagnosticStatus {
-            level,
-            name: format!("{}{name}", self.prefix),
-            message,
-            hardware_id: self.hardware_id.clone(),
-            values,
-        }
-    }
-
-    fn monitor_status(&self, m: &MonitorState, first: bool) -> DiagnosticStatus {
-        let unit = m.id.unit();
-        let level = monitor_level(m);
-        let message = match level {
-            ERROR if first => "confirmed (latched); first monitor: fault detected".to_owned(),
-            ERROR => "confirmed (latched)".to_owned(),
-            STALE => "input missing, late or non-finite".to_owned(),
-            WARN => format!(
-                "symptom: {:.6} {unit} > {} {unit}, persistence {}/{}",
-                m.value, m.limit, m.counter, m.counter_limit
-            ),
-            _ => format!("ok: {:.6} {unit} <= {} {unit}", m.value, m.limit),
-        };
-        let values = vec![
-            kv("value", m.value),
-            kv("limit", m.limit),
-            kv("unit", unit),
-            kv("symptom", m.symptom),
-            kv("counter", m.counter),
-            kv("counter_limit", m.counter_limit),
-            kv("confirmed", m.confirmed),
-            kv("stale", m.stale),
-            kv("first", first),
-        ];
-        self.status(m.id.name(), level, message, values)
     }
 
     fn inputs_status(&self, inputs: &[RefCell<InputStats>; 2]) -> DiagnosticStatus {
@@ -238,7 +170,8 @@ impl Diagnostics {
         } else {
             (WARN, warnings.join("; "))
         };
-        self.status("command inputs", level, message, values)
+        self.monitors
+            .status("command inputs", level, message, values)
     }
 
     fn twin_status(&self, s: &Snapshot, stamp_of: &impl Fn(i64) -> Time) -> DiagnosticStatus {
@@ -305,6 +238,6 @@ impl Diagnostics {
             kv("max_lateness [ms]", format!("{:.3}", t.max_late_s * 1e3)),
             kv("lag [ms]", format!("{:.3}", t.lag_s * 1e3)),
         ];
-        self.status("twin", level, message, values)
+        self.monitors.status("twin", level, message, values)
     }
 }

@@ -174,6 +174,7 @@ pub fn run(args: &[String]) -> Result<(), NodeError> {
         &node_params.hardware_id,
         mode,
         node_params.diagnostics_period,
+        nc.config.model.sim.ts,
     );
     let templates = Templates::new(&node_params.frame_id, &node_params.joint_prefix);
     println!(

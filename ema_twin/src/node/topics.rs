@@ -18,8 +18,9 @@
 use std::cell::RefCell;
 use std::time::Duration;
 
-use ema_msgs::msg::{MonitorFlags, MonitorState, MotorCurrents};
+use ema_msgs::msg::{MonitorFlags, MotorCurrents};
 use ema_msgs::std_types::{Clock, DiagnosticArray, Header, JointState, Temperature};
+use ema_ros::monitoring::{self, FaultFlags};
 use ema_ros::ros2_client::Publisher;
 use ema_ros::{qos, RosError, RosNode};
 use smol::channel::Receiver;
@@ -215,35 +216,18 @@ pub fn temperature(s: &Snapshot, header: Header) -> Temperature {
     }
 }
 
-/// `ema/monitor_flags` of snapshot `s`.
+/// `ema/monitor_flags` of snapshot `s` (built by
+/// [`ema_ros::monitoring::monitor_flags`], as `ema_monitor` builds its own).
 pub fn monitor_flags(s: &Snapshot, header: Header, time: &TimeBase) -> MonitorFlags {
     let x = &s.sample;
-    MonitorFlags {
-        header,
-        source: "mon_lane".to_owned(),
-        monitors: s
-            .monitors
-            .iter()
-            .map(|m| MonitorState {
-                name: m.id.name().to_owned(),
-                value: m.value,
-                limit: m.limit,
-                symptom: m.symptom,
-                counter: m.counter,
-                counter_limit: m.counter_limit,
-                confirmed: m.confirmed,
-                stale: m.stale,
-            })
-            .collect(),
+    let fault = FaultFlags {
         fault_detected: x.fault_detected,
-        first_monitor: s.first.map(|m| m.name()).unwrap_or_default().to_owned(),
-        fault_detected_stamp: s
-            .fault_detected_ns
-            .map(|ns| time.stamp(ns))
-            .unwrap_or_default(),
+        first_monitor: s.first,
+        fault_detected_stamp: s.fault_detected_ns.map(|ns| time.stamp(ns)),
         inverter_enabled: x.inverter_enabled,
         damper_active: x.damper_active,
         brake_commanded: x.brake_commanded,
         brake_engaged: x.brake_engaged,
-    }
+    };
+    monitoring::monitor_flags(header, "mon_lane", &s.monitors, &fault)
 }

@@ -1,0 +1,20 @@
+//! `ema_monitor`: re-runs the twin's MON-lane health monitors
+//! ([`ema_model::mon::MonitorBank`], MODEL.md §6) on live ROS 2 topics —
+//! from the twin, from a bag, or from a real actuator's driver — and
+//! reports them as `ema_msgs/MonitorFlags` and `diagnostics`, with the
+//! same conversion ([`ema_ros::monitoring`]) as the twin.
+//!
+//! * [`checks`]: topic samples → monitored quantities → the monitor bank,
+//!   persistence in the inputs' time, staleness;
+//! * [`params`]: the node's parameters (the model's `monitors.*` groups and
+//!   `node.*`);
+//! * [`report`]: `MonitorFlags` and the diagnostics;
+//! * [`node`]: the ROS 2 node.
+
+#![warn(missing_docs)]
+
+pub mod checks;
+pub mod log;
+pub mod node;
+pub mod params;
+pub mod report;

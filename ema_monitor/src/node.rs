@@ -1,0 +1,385 @@
+//! `ema_monitor`: the MON-lane checks ([`crate::checks`]) as a ROS 2 node.
+//!
+//! ```text
+//! ema_monitor [--ros-args [-r __node:=NAME] [-r __ns:=/NS] [-r from:=to]
+//!             [--params-file FILE] [-p name:=value] [--log-level LEVEL]]
+//! ```
+//!
+//! | topic / service | type | dir | QoS |
+//! |---|---|---|---|
+//! | `joint_states` | `sensor_msgs/JointState` | sub | reliable, keep-last 100 |
+//! | `ema/currents` | `ema_msgs/MotorCurrents` | sub | reliable, keep-last 100 |
+//! | `ema/stator_temperature` | `sensor_msgs/Temperature` | sub | reliable, keep-last 100 |
+//! | `ema/flap_cmd` | `std_msgs/Float64` | sub | reliable, keep-last 10 |
+//! | `~/monitor_flags` | `ema_msgs/MonitorFlags` | pub | reliable, keep-last 10: one per update (one per input stamp), and one per watchdog tick while the inputs are stale |
+//! | `diagnostics` | `diagnostic_msgs/DiagnosticArray` | pub | reliable, keep-last 10, see [`crate::report`] |
+//! | `~/reset` | `std_srvs/Trigger` | server | clears the latches and counters (as the twin's `ema/reset` does for its MON lane) |
+//!
+//! All names are relative, so `-r __ns:=/left` moves them all
+//! (`/left/ema_monitor/monitor_flags`), and every one can be remapped.
+//!
+//! One single-threaded smol executor runs the `ros2-client` spinner
+//! (parameter services), one task per subscription, a watchdog (every
+//! `min(input_timeout / 2, 50 ms)`: staleness is seen even when nothing
+//! arrives) and the reset server. Start-up refuses bad ROS arguments, names
+//! or parameters with a message naming them and exit status 2, before any
+//! DDS entity exists. SIGINT / SIGTERM stop it in a few ms (tasks, then
+//! entities, then the node, then the context). The line
+//! `ema_monitor: ready as <fqn> ...` on stdout says the node is up.
+
+use std::cell::RefCell;
+use std::io::Write as _;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use ema_msgs::msg::{MonitorFlags, MotorCurrents};
+use ema_msgs::std_types::{
+    DiagnosticArray, Float64, JointState, Temperature, Trigger, TriggerResponse,
+};
+use ema_ros::names::NameResolver;
+use ema_ros::node::{node_options, parameter_overrides};
+use ema_ros::ros2_client::{Publisher, Subscription};
+use ema_ros::service::ServiceServer;
+use ema_ros::{context, qos, RosArgs, RosError, RosNode, Shutdown};
+use smol::future::FutureExt as _;
+use smol::stream::StreamExt as _;
+
+use crate::checks::{Checks, Input};
+use crate::log::{Level, Logger, Throttle};
+use crate::params::{self, MonitorConfig};
+use crate::report::{self, Diagnostics};
+
+/// The node's name before `__node` remaps.
+pub const NODE_NAME: &str = "ema_monitor";
+
+/// Depth of the sensor subscriptions (a 1 kHz stream survives a 100 ms stall).
+pub const SENSOR_DEPTH: usize = 100;
+
+/// Why the node did not start.
+#[derive(Debug, thiserror::Error)]
+pub enum NodeError {
+    /// ROS plumbing (arguments, names, context, entities, signals).
+    #[error(transparent)]
+    Ros(#[from] RosError),
+    /// Arguments that are not ROS arguments.
+    #[error("unexpected argument `{0}`: ema_monitor takes ROS arguments only (`ema_monitor --ros-args -p name:=value ...`)")]
+    AppArgs(String),
+    /// A refused parameter.
+    #[error(transparent)]
+    Params(#[from] params::ParamsError),
+}
+
+/// Runs the node with `args` (the command line without the program name);
+/// returns the exit status (0, or 2 on a start-up error).
+pub fn main(args: &[String]) -> i32 {
+    match run(args) {
+        Ok(()) => 0,
+        Err(e) => {
+            eprintln!("ema_monitor: error: {e}");
+            2
+        }
+    }
+}
+
+struct Entities {
+    joints: Subscription<JointState>,
+    currents: Subscription<MotorCurrents>,
+    temperature: Subscription<Temperature>,
+    flap_cmd: Subscription<Float64>,
+    flags: Publisher<MonitorFlags>,
+    diagnostics: Publisher<DiagnosticArray>,
+    reset: ServiceServer<Trigger>,
+}
+
+impl Entities {
+    fn new(ros: &mut RosNode) -> Result<Entities, RosError> {
+        let sensors = qos::reliable(SENSOR_DEPTH);
+        let q = qos::reliable(qos::DEFAULT_DEPTH);
+        Ok(Entities {
+            joints: ros.subscription(Input::Joints.topic(), &sensors)?,
+            currents: ros.subscription(Input::Currents.topic(), &sensors)?,
+            temperature: ros.subscription(Input::Temperature.topic(), &sensors)?,
+            flap_cmd: ros.subscription(Input::FlapCmd.topic(), &q)?,
+            flags: ros.publisher("~/monitor_flags", &q)?,
+            diagnostics: ros.publisher("diagnostics", &q)?,
+            reset: ros.server("~/reset", &qos::service())?,
+        })
+    }
+}
+
+/// The running node's state, shared by its tasks (one thread).
+struct Monitor<'a> {
+    checks: RefCell<Checks>,
+    diagnostics: RefCell<Diagnostics>,
+    source: String,
+    entities: &'a Entities,
+    logger: &'a Logger,
+    failures: RefCell<Throttle>,
+    read_errors: RefCell<Throttle>,
+    detected_logged: RefCell<bool>,
+}
+
+impl Monitor<'_> {
+    async fn publish_flags(&self, now: Instant) {
+        let flags = report::monitor_flags(&self.checks.borrow(), &self.source, now);
+        if let Err(e) = self.entities.flags.async_publish(flags).await {
+            self.publish_failed("monitor_flags", &e.to_string());
+        }
+    }
+
+    async fn after_update(&self, now: Instant, flags: bool) {
+        self.log_detection();
+        if flags {
+            self.publish_flags(now).await;
+        }
+        let array = {
+            let checks = self.checks.borrow();
+            let mut d = self.diagnostics.borrow_mut();
+            d.due(&checks, now).then(|| d.build(&checks, now))
+        };
+        if let Some(array) = array {
+            if let Err(e) = self.entities.diagnostics.async_publish(array).await {
+                self.publish_failed("diagnostics", &e.to_string());
+            }
+        }
+    }
+
+    fn log_detection(&self) {
+        let detection = self.checks.borrow().detection();
+        let mut logged = self.detected_logged.borrow_mut();
+        match detection {
+            Some(d) if !*logged => {
+                *logged = true;
+                self.logger.warn(&format!(
+                    "fault confirmed by {} at stamp {:.6} s",
+                    d.first.name(),
+                    d.stamp_ns as f64 * 1e-9
+                ));
+            }
+            None => *logged = false,
+            _ => {}
+        }
+    }
+
+    fn publish_failed(&self, topic: &str, e: &str) {
+        if let Some(n) = self.failures.borrow_mut().allow() {
+            self.logger.warn(&format!(
+                "publish on {topic} failed: {e} ({n} more not logged)"
+            ));
+        }
+    }
+
+    fn read_error(&self, topic: &str, e: &str) {
+        if let Some(n) = self.read_errors.borrow_mut().allow() {
+            self.logger
+                .warn(&format!("{topic}: bad message ({e}); {n} more suppressed"));
+        }
+    }
+
+    async fn joints(&self) {
+        let mut stream = std::pin::pin!(self.entities.joints.async_stream());
+        while let Some(r) = stream.next().await {
+            match r {
+                Ok((m, _)) => {
+                    let now = Instant::now();
+                    let step = self.checks.borrow_mut().on_joint_states(&m, now);
+                    self.after_update(now, step.is_some()).await;
+                }
+                Err(e) => self.read_error(Input::Joints.topic(), &e.to_string()),
+            }
+        }
+    }
+
+    async fn currents(&self) {
+        let mut stream = std::pin::pin!(self.entities.currents.async_stream());
+        while let Some(r) = stream.next().await {
+            match r {
+                Ok((m, _)) => {
+                    let now = Instant::now();
+                    let step = self.checks.borrow_mut().on_currents(&m, now);
+                    self.after_update(now, step.is_some()).await;
+                }
+                Err(e) => self.read_error(Input::Currents.topic(), &e.to_string()),
+            }
+        }
+    }
+
+    async fn temperature(&self) {
+        let mut stream = std::pin::pin!(self.entities.temperature.async_stream());
+        while let Some(r) = stream.next().await {
+            match r {
+                Ok((m, _)) => {
+                    let now = Instant::now();
+                    let step = self.checks.borrow_mut().on_temperature(&m, now);
+                    self.after_update(now, step.is_some()).await;
+                }
+                Err(e) => self.read_error(Input::Temperature.topic(), &e.to_string()),
+            }
+        }
+    }
+
+    async fn flap_cmd(&self) {
+        let mut stream = std::pin::pin!(self.entities.flap_cmd.async_stream());
+        let mut refused = Throttle::new(Duration::from_secs(2));
+        while let Some(r) = stream.next().await {
+            match r {
+                Ok((m, _)) => {
+                    let now = Instant::now();
+                    self.checks.borrow_mut().on_flap_cmd(m.data, now);
+                    if !m.data.is_finite() {
+                        if let Some(n) = refused.allow() {
+                            let kept = self.checks.borrow().flap_cmd();
+                            self.logger.warn(&format!(
+                                "ema/flap_cmd: refused non-finite {} ({n} more not logged); \
+                                 keeping {kept:?} rad",
+                                m.data
+                            ));
+                        }
+                    }
+                    self.after_update(now, false).await;
+                }
+                Err(e) => self.read_error(Input::FlapCmd.topic(), &e.to_string()),
+            }
+        }
+    }
+
+    async fn watchdog(&self, period: Duration) {
+        let mut timer = smol::Timer::interval(period);
+        while timer.next().await.is_some() {
+            let now = Instant::now();
+            // Complete an update nobody completed (the inputs stopped), or
+            // show the staleness when nothing arrives at all.
+            let flush = {
+                let c = self.checks.borrow();
+                let quiet = c.quiet_for(now).is_none_or(|q| q >= period);
+                quiet && (c.pending() || !c.fresh(Input::Joints, now))
+            };
+            if flush {
+                self.checks.borrow_mut().flush(now);
+            }
+            self.after_update(now, flush).await;
+        }
+    }
+
+    async fn serve_reset(&self) {
+        loop {
+            let (id, _request) = match self.entities.reset.receive().await {
+                Ok(r) => r,
+                Err(e) => {
+                    self.read_error(self.entities.reset.name(), &e.to_string());
+                    continue;
+                }
+            };
+            self.checks.borrow_mut().reset();
+            self.logger
+                .info(&format!("{}: monitors cleared", self.entities.reset.name()));
+            let response = TriggerResponse {
+                success: true,
+                message: "monitors cleared: latches, persistence and OSM filter reset".to_owned(),
+            };
+            if let Err(e) = self.entities.reset.respond(id, response).await {
+                self.logger.warn(&e.to_string());
+            }
+            self.after_update(Instant::now(), true).await;
+        }
+    }
+}
+
+/// Runs the node until a termination signal.
+pub fn run(args: &[String]) -> Result<(), NodeError> {
+    let (ros_args, app_args) = RosArgs::parse(args.iter().cloned()).map_err(RosError::from)?;
+    if let Some(first) = app_args.first() {
+        return Err(NodeError::AppArgs(first.clone()));
+    }
+    let names = NameResolver::new(NODE_NAME, "/", &ros_args).map_err(RosError::from)?;
+    let logger = Logger::new(
+        names.node_name(),
+        Level::from_args(&ros_args, names.node_name()),
+    );
+    for warning in ros_args.warnings() {
+        logger.warn(&warning);
+    }
+    let MonitorConfig {
+        model,
+        node: np,
+        use_sim_time,
+        declared,
+    } = params::load(&parameter_overrides(&ros_args, &names)?)?;
+    if use_sim_time {
+        logger.warn(
+            "use_sim_time has no effect on ema_monitor: persistence runs on the inputs' stamps, \
+             staleness on the wall clock",
+        );
+    }
+    let shutdown = Shutdown::install()?;
+
+    // DDS entities, in the order they must be dropped in reverse.
+    let context = context::make_context()?;
+    let frozen = Arc::new(AtomicBool::new(false));
+    let options =
+        node_options(&declared).parameter_validator(params::read_only_validator(frozen.clone()));
+    let mut ros = RosNode::new(&context, names, options)?;
+    frozen.store(true, Ordering::SeqCst);
+    logger.attach_rosout(ros.node().logging_handle());
+    let entities = Entities::new(&mut ros)?;
+    let spinner = ros.spinner()?;
+
+    let node_name = ros.names().node_name().to_owned();
+    let source = if np.source.is_empty() {
+        node_name.clone()
+    } else {
+        np.source.clone()
+    };
+    let monitor = Monitor {
+        checks: RefCell::new(Checks::new(&model, &np)),
+        diagnostics: RefCell::new(Diagnostics::new(
+            &node_name,
+            &np.hardware_id,
+            model.sim.ts,
+            np.diagnostics_period,
+        )),
+        source,
+        entities: &entities,
+        logger: &logger,
+        failures: RefCell::new(Throttle::new(Duration::from_secs(10))),
+        read_errors: RefCell::new(Throttle::new(Duration::from_secs(10))),
+        detected_logged: RefCell::new(false),
+    };
+    let watchdog_period = Duration::from_secs_f64((np.input_timeout / 2.0).min(0.05));
+    let flags_name = ros
+        .names()
+        .resolve("~/monitor_flags")
+        .map_err(RosError::from)?;
+    println!(
+        "ema_monitor: ready as {} on domain {} (flags on {flags_name}, input timeout {} s)",
+        ros.names().node_fqn(),
+        context.domain_id(),
+        np.input_timeout,
+    );
+    let _ = std::io::stdout().flush();
+
+    let executor = smol::LocalExecutor::new();
+    executor.spawn(spinner.spin()).detach();
+    let work = async {
+        smol::future::zip(
+            smol::future::zip(monitor.joints(), monitor.currents()),
+            smol::future::zip(monitor.temperature(), monitor.flap_cmd()),
+        )
+        .await;
+    }
+    .or(monitor.watchdog(watchdog_period))
+    .or(monitor.serve_reset());
+    smol::block_on(executor.run(shutdown.wait().or(work)));
+
+    // Orderly stop: tasks, entities, node, context.
+    logger.info("shutting down");
+    drop(executor);
+    drop(monitor);
+    logger.detach_rosout();
+    drop(entities);
+    drop(ros);
+    drop(context);
+    eprintln!("ema_monitor: stopped");
+    Ok(())
+}

@@ -1,0 +1,318 @@
+//! The monitor node's checks ([`ema_monitor::checks::Checks`]) on synthetic
+//! samples, and against the twin's own MON lane on the same run.
+
+use std::time::{Duration, Instant};
+
+use ema_model::fault::{HardoverKind, HardoverRequest};
+use ema_model::mon::MonitorId;
+use ema_model::{ModelParams, Twin};
+use ema_monitor::checks::{Checks, Input};
+use ema_monitor::params::NodeParams;
+use ema_msgs::msg::MotorCurrents;
+use ema_msgs::std_types::{Header, JointState, Temperature, Time};
+use ema_ros::monitoring::{monitor_level, ERROR, OK, STALE, WARN};
+
+const PERIOD_NS: i64 = 1_000_000; // 1 kHz topics
+
+fn header(ns: i64) -> Header {
+    Header {
+        stamp: Time::from_nanos(ns),
+        frame_id: String::new(),
+    }
+}
+
+fn joints(ns: i64, theta_m: f64, omega_m: f64, theta_o: f64) -> JointState {
+    JointState {
+        header: header(ns),
+        name: vec!["ema_motor".into(), "ema_output".into()],
+        position: vec![theta_m, theta_o],
+        velocity: vec![omega_m, omega_m / 500.0],
+        effort: vec![0.0, 0.0],
+    }
+}
+
+fn currents(ns: i64, iq: f64, i_abc: [f64; 3]) -> MotorCurrents {
+    MotorCurrents {
+        header: header(ns),
+        ia: i_abc[0],
+        ib: i_abc[1],
+        ic: i_abc[2],
+        iq,
+        inverter_enabled: true,
+        ..MotorCurrents::default()
+    }
+}
+
+fn temperature(ns: i64, t: f64) -> Temperature {
+    Temperature {
+        header: header(ns),
+        temperature: t,
+        variance: 0.0,
+    }
+}
+
+/// A healthy hold at θo = 0.1 rad; `iq` [A] on `ema/currents`.
+struct Feed {
+    checks: Checks,
+    start: Instant,
+    ns: i64,
+}
+
+impl Feed {
+    fn new() -> Feed {
+        let p = ModelParams::default();
+        Feed {
+            checks: Checks::new(&p, &NodeParams::default()),
+            start: Instant::now(),
+            ns: 1_000_000_000,
+        }
+    }
+
+    fn at(&self, ns: i64) -> Instant {
+        self.start + Duration::from_nanos(ns as u64)
+    }
+
+    /// One period of all three sensor topics, completed by the watchdog's
+    /// flush; returns what it confirmed.
+    fn period(&mut self, iq: f64) -> Option<MonitorId> {
+        self.ns += PERIOD_NS;
+        let (ns, now) = (self.ns, self.at(self.ns));
+        // In the period, in an order that differs from the twin's.
+        let b = self
+            .checks
+            .on_currents(&currents(ns, iq, [0.5, -0.25, -0.25]), now);
+        let c = self.checks.on_temperature(&temperature(ns, 40.0), now);
+        let a = self
+            .checks
+            .on_joint_states(&joints(ns, 50.0, 0.0, 0.1), now);
+        assert!(
+            a.or(b).or(c).is_none(),
+            "the first sample of a stamp completes nothing here"
+        );
+        let step = self.checks.flush(now);
+        assert_eq!(step.stamp_ns, ns);
+        step.confirmed.map(|d| d.first)
+    }
+
+    fn levels(&self) -> Vec<u8> {
+        self.checks.states().iter().map(monitor_level).collect()
+    }
+}
+
+#[test]
+fn healthy_symptom_confirmation_in_source_time() {
+    let mut f = Feed::new();
+    f.checks.on_flap_cmd(0.1, f.at(f.ns));
+    for _ in 0..20 {
+        assert_eq!(f.period(1.0), None);
+    }
+    // The counter counts from the second period on (the first has no dt).
+    assert_eq!(f.levels(), vec![OK; 6]);
+    // Over-current: 4.4 A, 50 samples of Ts = 5 ms of symptom time = 5 periods.
+    let count = f.checks.states()[1].counter_limit;
+    assert_eq!(count, 50);
+    let periods = (f64::from(count) * 1e-4 / 1e-3).round() as usize;
+    for k in 1..periods {
+        assert_eq!(f.period(5.0), None, "confirmed too early at period {k}");
+        let s = &f.checks.states()[1];
+        assert_eq!(monitor_level(s), WARN);
+        assert!(s.symptom && !s.confirmed);
+        assert_eq!(s.counter, (k as u32) * 10, "counter in samples of Ts");
+    }
+    assert_eq!(f.period(5.0), Some(MonitorId::OverCurrent));
+    let d = f.checks.detection().unwrap();
+    assert_eq!(d.stamp_ns, f.ns);
+    assert_eq!(monitor_level(&f.checks.states()[1]), ERROR);
+    // Latched, and the first monitor stays the first.
+    assert_eq!(f.period(1.0), None);
+    assert_eq!(monitor_level(&f.checks.states()[1]), ERROR);
+    assert_eq!(f.checks.detection().unwrap().first, MonitorId::OverCurrent);
+    f.checks.reset();
+    assert_eq!(f.period(1.0), None);
+    assert_eq!(f.levels(), vec![OK; 6]);
+}
+
+#[test]
+fn up_down_persistence_falls_while_the_symptom_is_gone() {
+    let mut f = Feed::new();
+    f.checks.on_flap_cmd(0.1, f.at(f.ns));
+    for _ in 0..4 {
+        f.period(5.0);
+    }
+    for _ in 0..4 {
+        f.period(1.0);
+    }
+    assert_eq!(f.checks.states()[1].counter, 0);
+    for _ in 0..4 {
+        assert_eq!(f.period(5.0), None, "the counter restarted from 0");
+    }
+}
+
+#[test]
+fn missing_inputs_are_stale_never_ok() {
+    let mut f = Feed::new();
+    // No command yet: position deviation cannot be judged.
+    f.period(1.0);
+    assert_eq!(monitor_level(&f.checks.states()[4]), STALE);
+    f.checks.on_flap_cmd(0.1, f.at(f.ns));
+    f.period(1.0);
+    assert_eq!(f.levels(), vec![OK; 6]);
+    // Currents stop: after the timeout (0.1 s) only its two monitors go stale.
+    let stop = f.ns;
+    for _ in 0..150 {
+        f.ns += PERIOD_NS;
+        let now = f.at(f.ns);
+        f.checks.on_joint_states(&joints(f.ns, 50.0, 0.0, 0.1), now);
+        f.checks.on_temperature(&temperature(f.ns, 40.0), now);
+        f.checks.flush(now);
+        let stale = (f.ns - stop) as f64 * 1e-9 > 0.1;
+        assert_eq!(f.checks.fresh(Input::Currents, now), !stale);
+    }
+    assert_eq!(f.levels(), vec![OK, STALE, STALE, OK, OK, OK]);
+    // Nothing arrives at all: the watchdog's update makes every monitor stale.
+    let later = f.at(f.ns) + Duration::from_millis(200);
+    f.checks.flush(later);
+    assert_eq!(f.levels(), vec![STALE; 6]);
+    assert!(f
+        .checks
+        .states()
+        .iter()
+        .all(|s| s.value.is_nan() && !s.symptom));
+    // A confirmed monitor stays ERROR when its input goes stale.
+    let mut g = Feed::new();
+    g.checks.on_flap_cmd(0.1, g.at(g.ns));
+    while g.period(5.0).is_none() {}
+    g.checks.flush(g.at(g.ns) + Duration::from_millis(200));
+    assert_eq!(monitor_level(&g.checks.states()[1]), ERROR);
+}
+
+#[test]
+fn non_finite_and_malformed_samples_are_stale_and_counted() {
+    let mut f = Feed::new();
+    f.checks.on_flap_cmd(0.1, f.at(f.ns));
+    f.period(1.0);
+    f.ns += PERIOD_NS;
+    let now = f.at(f.ns);
+    f.checks
+        .on_joint_states(&joints(f.ns, f64::NAN, 0.0, 0.1), now);
+    f.checks
+        .on_currents(&currents(f.ns, f64::INFINITY, [0.0, 0.0, 0.0]), now);
+    f.checks.on_temperature(&temperature(f.ns, 40.0), now);
+    f.checks.flush(now);
+    // θm NaN: mechanical consistency stale; ωm fine: over-speed still judged;
+    // iq infinite: over-current stale; phase currents fine.
+    assert_eq!(f.levels(), vec![OK, STALE, OK, STALE, OK, OK]);
+    assert_eq!(f.checks.stats(Input::Joints).bad, 1);
+    assert_eq!(f.checks.stats(Input::Currents).bad, 1);
+    // A JointState without the actuator's joints.
+    let mut other = joints(f.ns + PERIOD_NS, 50.0, 0.0, 0.1);
+    other.name = vec!["wheel".into(), "arm".into()];
+    f.ns += PERIOD_NS;
+    f.checks.on_joint_states(&other, f.at(f.ns));
+    f.checks.flush(f.at(f.ns));
+    assert_eq!(monitor_level(&f.checks.states()[0]), STALE);
+    assert_eq!(monitor_level(&f.checks.states()[4]), STALE);
+    // A non-finite command is refused: the last valid one is kept.
+    f.checks.on_flap_cmd(f64::NAN, f.at(f.ns));
+    assert_eq!(f.checks.flap_cmd(), Some(0.1));
+    assert_eq!(f.checks.stats(Input::FlapCmd).bad, 1);
+    f.period(1.0);
+    assert_eq!(f.levels(), vec![OK; 6]);
+}
+
+#[test]
+fn a_gap_in_the_inputs_is_not_symptom_time() {
+    let mut f = Feed::new();
+    f.checks.on_flap_cmd(0.1, f.at(f.ns));
+    f.period(5.0);
+    f.period(5.0);
+    assert_eq!(
+        f.checks.states()[1].counter,
+        10,
+        "one period of symptom time"
+    );
+    // 10 s without samples, then one more symptom sample: the gap adds nothing.
+    f.ns += 10_000_000_000 - PERIOD_NS;
+    f.period(5.0);
+    assert_eq!(f.checks.states()[1].counter, 10);
+    f.period(5.0);
+    assert_eq!(
+        f.checks.states()[1].counter,
+        20,
+        "counting resumes with the stream"
+    );
+    assert!(f.checks.detection().is_none());
+}
+
+/// The twin's MON lane and the node's checks on the twin's 1 kHz topics,
+/// through the §7.3 hardover: same first monitor, and t_FD within one
+/// publish period plus that monitor's persistence.
+#[test]
+fn hardover_agrees_with_the_twins_mon_lane() {
+    let mut p = ModelParams::default();
+    p.initial.theta_o = 0.14;
+    let mut twin = Twin::new(p.clone()).unwrap();
+    let mut checks = Checks::new(&p, &NodeParams::default());
+    let start = Instant::now();
+    let ts_ns = (p.sim.ts * 1e9).round() as i64;
+    let every = (PERIOD_NS / ts_ns) as u64;
+    // Settle 0.2 s, then the worst-case hardover.
+    let mut ours = None;
+    let mut twin_fd = None;
+    let mut armed = false;
+    while ours.is_none() || twin_fd.is_none() {
+        let s = *twin.step();
+        if !armed && s.t >= 0.2 {
+            twin.arm_fault(&HardoverRequest {
+                kind: HardoverKind::Given,
+                vq: -p.inverter.v_dc,
+                vd: 0.0,
+                seed: 0,
+                delay: 0.0,
+            })
+            .unwrap();
+            armed = true;
+        }
+        if twin_fd.is_none() {
+            twin_fd = twin
+                .reaction()
+                .t_fd
+                .map(|t| (t, twin.reaction().first.unwrap()));
+        }
+        if s.k.is_multiple_of(every) {
+            let ns = s.k as i64 * ts_ns;
+            let now = start + Duration::from_nanos(ns as u64);
+            let m = &s.sensors;
+            if s.k == 0 {
+                checks.on_flap_cmd(s.cmd, now);
+            }
+            let js = joints(ns, m.theta_m_com, m.omega_m_com, m.theta_o_com);
+            // The twin's order; each period's update completes with the next.
+            let d = [
+                checks.on_joint_states(&js, now),
+                checks.on_currents(&currents(ns, s.com.iq, m.i_abc), now),
+                checks.on_temperature(&temperature(ns, m.temp_com), now),
+            ];
+            if ours.is_none() {
+                ours = d.into_iter().flatten().find_map(|step| step.confirmed);
+            }
+        }
+        assert!(
+            s.t < 2.0,
+            "no detection within 2 s (node {ours:?}, twin {twin_fd:?})"
+        );
+    }
+    let (t_fd, first) = twin_fd.unwrap();
+    let d = ours.unwrap();
+    let t_node = d.stamp_ns as f64 * 1e-9;
+    let persistence = f64::from(twin.monitors().state(first).counter_limit) * p.sim.ts;
+    println!(
+        "twin t_FD {t_fd:.4} s by {first:?}; node {t_node:.4} s by {:?}",
+        d.first
+    );
+    assert_eq!(d.first, first);
+    assert!(
+        (t_node - t_fd).abs() <= PERIOD_NS as f64 * 1e-9 + persistence,
+        "node {t_node} s vs twin {t_fd} s"
+    );
+}

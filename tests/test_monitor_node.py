@@ -1,0 +1,412 @@
+"""`ema_monitor`, the monitor node, seen from real rclpy (INTERFACE.md).
+
+Two set-ups, both with the release binaries (`cargo build --release`):
+
+* the monitor alone, fed by synthetic topics that this test publishes with
+  its own stamps (a 200 Hz "actuator"), so the persistence in time and the
+  staleness can be checked against exact stamps;
+* the monitor on a live twin in the same namespace during a hardover: both
+  must name the same first monitor, and the monitor's detection stamp must
+  be within one publish period plus that monitor's persistence of the
+  twin's `fault_detected_stamp` (MODEL.md §6: persistence in time).
+
+Every check waits for real traffic, never for graph counts.
+"""
+
+from __future__ import annotations
+
+import math
+import signal
+import time
+
+import pytest
+from diagnostic_msgs.msg import DiagnosticArray
+from ema_msgs.msg import MonitorFlags, MotorCurrents
+from ema_msgs.srv import InjectFault
+from sensor_msgs.msg import JointState, Temperature
+from std_msgs.msg import Float64
+from std_srvs.srv import Trigger
+
+from conftest import default_qos
+
+READY = r"ema_monitor: ready as (\S+)"
+TWIN_READY = r"ema_twin: ready as (\S+)"
+MONITORS = ["over_speed", "over_current", "currents_consistency", "mechanical_consistency",
+            "position_deviation", "over_temperature"]
+TS = 1e-4                 # sim.ts [s]: the unit of the persistence counts
+PERIOD_NS = 5_000_000     # synthetic topics: 200 Hz of their own stamps
+PERIOD = PERIOD_NS * 1e-9
+OVER_CURRENT_COUNT = 500  # 50 ms of symptom time = 10 synthetic periods
+TIMEOUT = 0.3             # node.input_timeout [s] of the synthetic monitor
+NS = "/synth"
+OK, WARN, ERROR, STALE = 0, 1, 2, 3
+
+
+def secs(stamp) -> float:
+    return stamp.sec + stamp.nanosec * 1e-9
+
+
+def stamp_of(t: float | int):
+    """A builtin_interfaces/Time of ``t``: int nanoseconds (exact), or float seconds."""
+    from builtin_interfaces.msg import Time
+    ns = t if isinstance(t, int) else int(round(t * 1e9))
+    return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+
+
+def level(status) -> int:
+    return status.level[0] if isinstance(status.level, bytes) else int(status.level)
+
+
+def statuses(array, prefix: str) -> dict:
+    return {s.name[len(prefix):]: s for s in array.status if s.name.startswith(prefix)}
+
+
+def values(status) -> dict[str, str]:
+    return {kv.key: kv.value for kv in status.values}
+
+
+def by_name(flags) -> dict:
+    return {m.name: m for m in flags.monitors}
+
+
+def start_monitor(processes, release_binary, name: str, *ros_args: str, ns: str | None = None):
+    argv = [release_binary("ema_monitor"), "--ros-args"]
+    if ns:
+        argv += ["-r", f"__ns:={ns}"]
+    argv += list(ros_args)
+    return processes.start(name, argv, ready=READY)
+
+
+class Actuator:
+    """Synthetic actuator topics in ``ns`` with exact stamps ``t0 + k PERIOD``:
+    a hold at θo = 0.1 rad, θm = τg θo, at rest, iq = 1 A, 40 °C."""
+
+    def __init__(self, node, ns: str):
+        q = default_qos(100)
+        self.node = node
+        self.joints = node.create_publisher(JointState, f"{ns}/joint_states", q)
+        self.currents = node.create_publisher(MotorCurrents, f"{ns}/ema/currents", q)
+        self.temperature = node.create_publisher(Temperature, f"{ns}/ema/stator_temperature", q)
+        self.cmd = node.create_publisher(Float64, f"{ns}/ema/flap_cmd", 10)
+        self.t0_ns = time.time_ns() // 1_000_000_000 * 1_000_000_000
+        self.k = 0
+        self.theta_m, self.omega_m, self.theta_o = 50.0, 0.0, 0.1
+        self.iq, self.temp = 1.0, 40.0
+        self.send = {"joints": True, "currents": True, "temperature": True}
+        self.next_wall = time.monotonic()
+
+    def stamp_ns(self, k: int | None = None) -> int:
+        return self.t0_ns + (self.k if k is None else k) * PERIOD_NS
+
+    def stamp(self, k: int | None = None) -> float:
+        return self.stamp_ns(k) * 1e-9
+
+    def period(self) -> float:
+        """Publishes one period (the enabled topics) and paces to PERIOD; its stamp."""
+        self.k += 1
+        stamp = stamp_of(self.stamp_ns())
+        if self.send["joints"]:
+            js = JointState(name=["ema_motor", "ema_output"], position=[self.theta_m, self.theta_o],
+                            velocity=[self.omega_m, self.omega_m / 500.0], effort=[0.0, 0.0])
+            js.header.stamp = stamp
+            self.joints.publish(js)
+        if self.send["currents"]:
+            # Balanced phases (sum 0) at some electrical angle; iq as the drive reports it.
+            mc = MotorCurrents(ia=0.5, ib=-0.25, ic=-0.25, iq=self.iq, inverter_enabled=True)
+            mc.header.stamp = stamp
+            self.currents.publish(mc)
+        if self.send["temperature"]:
+            tm = Temperature(temperature=self.temp)
+            tm.header.stamp = stamp
+            self.temperature.publish(tm)
+        self.next_wall += PERIOD
+        delay = self.next_wall - time.monotonic()
+        if delay > 0:
+            time.sleep(delay)
+        else:
+            self.next_wall = time.monotonic()  # behind: do not burst
+        return self.stamp()
+
+    def run_until(self, reader, predicate, timeout: float, what: str):
+        """Publishes periods until a message of ``reader`` satisfies ``predicate``."""
+        deadline = time.monotonic() + timeout
+        last = None
+        while time.monotonic() < deadline:
+            self.period()
+            while (msg := reader.take(0.0)) is not None:
+                last = msg
+                if predicate(msg):
+                    return msg
+        raise TimeoutError(f"{what} not seen within {timeout} s; last: {last}")
+
+
+@pytest.fixture(scope="module")
+def synth_monitor(release_binary, module_processes):
+    return module_processes.start(
+        "ema_monitor_synth",
+        [release_binary("ema_monitor"), "--ros-args", "-r", f"__ns:={NS}",
+         "-p", f"node.input_timeout:={TIMEOUT}", "-p", f"monitors.over_current_count:={OVER_CURRENT_COUNT}",
+         "-p", "node.diagnostics_period:=0.2", "-p", "node.hardware_id:=synthetic_ema"],
+        ready=READY)
+
+
+@pytest.fixture
+def actuator(synth_monitor, ros):
+    act = Actuator(ros.node, NS)
+    yield act
+    for pub in (act.joints, act.currents, act.temperature, act.cmd):
+        ros.node.destroy_publisher(pub)
+
+
+def healthy(flags) -> bool:
+    return all(not m.stale and not m.symptom and not m.confirmed for m in flags.monitors)
+
+
+def settle_healthy(actuator, ros, reader):
+    """Publishes the command and a healthy hold until the monitor reports all six OK."""
+    deadline = time.monotonic() + 20.0
+    while time.monotonic() < deadline:
+        actuator.cmd.publish(Float64(data=0.1))
+        try:
+            return actuator.run_until(reader, healthy, 0.5, "six healthy monitors")
+        except TimeoutError:
+            continue
+    raise TimeoutError("the monitor never reported six healthy monitors")
+
+
+def test_ok_symptom_then_confirmation_after_its_persistence(actuator, ros):
+    with ros.reader(MonitorFlags, f"{NS}/ema_monitor/monitor_flags") as reader, \
+            ros.reader(DiagnosticArray, f"{NS}/diagnostics") as diag:
+        flags = settle_healthy(actuator, ros, reader)
+        assert flags.source == "ema_monitor" and [m.name for m in flags.monitors] == MONITORS
+        assert not flags.fault_detected and flags.first_monitor == ""
+        assert flags.inverter_enabled, "drive state as ema/currents reports it"
+        assert not flags.brake_commanded and not flags.brake_engaged, "the monitor has no brake output"
+        array = actuator.run_until(
+            diag, lambda a: all(level(s) == OK for s in statuses(a, "ema_monitor: ").values()), 5.0,
+            "all-OK diagnostics")
+        entries = statuses(array, "ema_monitor: ")
+        assert set(MONITORS) | {"inputs", "detection"} <= set(entries)
+        assert all(s.hardware_id == "synthetic_ema" for s in entries.values())
+        assert values(entries["over_current"])["counter_limit"] == str(OVER_CURRENT_COUNT)
+
+        # Over-current symptom from stamp t1 on: WARN first, confirmed once the
+        # symptom time reaches count x Ts. Each sample's symptom counts for the
+        # interval that ends at it, so the confirming sample is stamped
+        # t1 + persistence - PERIOD.
+        persistence = OVER_CURRENT_COUNT * TS
+        actuator.iq = 6.0
+        t1_ns = actuator.stamp_ns(actuator.k + 1)
+        warn = actuator.run_until(reader, lambda f: by_name(f)["over_current"].symptom, 5.0, "over_current symptom")
+        oc = by_name(warn)["over_current"]
+        assert not oc.confirmed and 0 < oc.counter < oc.counter_limit == OVER_CURRENT_COUNT
+        assert oc.value == pytest.approx(6.0) and oc.limit == pytest.approx(4.4)
+        assert not warn.fault_detected
+        confirmed = actuator.run_until(reader, lambda f: f.fault_detected, 5.0, "over_current confirmed")
+        assert confirmed.first_monitor == "over_current"
+        assert by_name(confirmed)["over_current"].confirmed
+        s = confirmed.fault_detected_stamp
+        after = (s.sec * 1_000_000_000 + s.nanosec - t1_ns) * 1e-9
+        print(f"\nconfirmed {after * 1e3:.3f} ms after the first symptom sample "
+              f"(persistence {persistence * 1e3:.1f} ms, period {PERIOD * 1e3:.1f} ms)")
+        assert after == pytest.approx(persistence - PERIOD, abs=1e-9)
+        array = actuator.run_until(
+            diag, lambda a: level(statuses(a, "ema_monitor: ")["over_current"]) == ERROR, 5.0, "ERROR diagnostics")
+        entries = statuses(array, "ema_monitor: ")
+        assert level(entries["detection"]) == ERROR and "over_current" in entries["detection"].message
+        assert values(entries["over_current"])["first"] == "true"
+
+        # Latched after the symptom goes; ~/reset clears it.
+        actuator.iq = 1.0
+        for _ in range(5):
+            actuator.period()
+        reset = ros.call_service(Trigger, f"{NS}/ema_monitor/reset", Trigger.Request())
+        assert reset.success, reset.message
+        clean = actuator.run_until(reader, lambda f: not f.fault_detected and healthy(f), 5.0, "flags after reset")
+        assert clean.first_monitor == ""
+
+
+def test_stale_when_an_input_stops(actuator, ros):
+    with ros.reader(MonitorFlags, f"{NS}/ema_monitor/monitor_flags") as reader, \
+            ros.reader(DiagnosticArray, f"{NS}/diagnostics") as diag:
+        settle_healthy(actuator, ros, reader)
+        actuator.send["currents"] = False
+        stopped = time.monotonic()
+        flags = actuator.run_until(reader, lambda f: by_name(f)["over_current"].stale, TIMEOUT + 5.0,
+                                   "currents monitors stale")
+        waited = time.monotonic() - stopped
+        m = by_name(flags)
+        assert m["currents_consistency"].stale and math.isnan(m["over_current"].value)
+        assert not any(m[n].stale for n in ("over_speed", "mechanical_consistency", "position_deviation",
+                                            "over_temperature"))
+        assert not flags.inverter_enabled, "drive state unknown once ema/currents is stale"
+        assert waited >= TIMEOUT * 0.9, f"stale after {waited:.3f} s, before the {TIMEOUT} s timeout"
+        array = actuator.run_until(
+            diag, lambda a: level(statuses(a, "ema_monitor: ")["over_current"]) == STALE, 5.0, "STALE diagnostics")
+        entries = statuses(array, "ema_monitor: ")
+        assert level(entries["currents_consistency"]) == STALE and level(entries["over_speed"]) == OK
+        assert level(entries["inputs"]) == STALE and "ema/currents" in entries["inputs"].message
+
+        # Everything stops: the watchdog reports all six stale, never OK.
+        actuator.send.update(joints=False, temperature=False)
+        deadline = time.monotonic() + TIMEOUT + 5.0
+        while True:
+            msg = reader.take(0.1)
+            if msg is not None and all(x.stale for x in msg.monitors):
+                break
+            assert time.monotonic() < deadline, f"not all stale; last {msg}"
+        array = diag.take(5.0)
+        while array is not None and not all(
+                level(statuses(array, "ema_monitor: ")[n]) == STALE for n in MONITORS):
+            array = diag.take(5.0)
+        assert array is not None, "no all-STALE diagnostics"
+    actuator.send.update(joints=True, currents=True, temperature=True)
+
+
+def test_bad_and_non_finite_inputs(actuator, synth_monitor, ros):
+    with ros.reader(MonitorFlags, f"{NS}/ema_monitor/monitor_flags") as reader, \
+            ros.reader(DiagnosticArray, f"{NS}/diagnostics") as diag:
+        settle_healthy(actuator, ros, reader)
+        actuator.theta_m = math.nan
+        actuator.iq = math.inf
+        flags = actuator.run_until(reader, lambda f: by_name(f)["mechanical_consistency"].stale
+                                   and by_name(f)["over_current"].stale, 5.0, "non-finite inputs stale")
+        m = by_name(flags)
+        assert not m["over_speed"].stale and not m["currents_consistency"].stale
+        assert not flags.fault_detected
+        array = actuator.run_until(
+            diag, lambda a: level(statuses(a, "ema_monitor: ")["inputs"]) == WARN, 5.0, "inputs WARN")
+        inputs = statuses(array, "ema_monitor: ")["inputs"]
+        assert "joint_states" in inputs.message and int(values(inputs)["joint_states bad"]) > 0
+        # A non-finite command is refused; the last valid one is kept.
+        actuator.theta_m, actuator.iq = 50.0, 1.0
+        actuator.cmd.publish(Float64(data=math.nan))
+        array = actuator.run_until(diag, lambda a: values(statuses(a, "ema_monitor: ")["inputs"]).get(
+            "ema/flap_cmd bad") == "1", 5.0, "the refused command counted")
+        assert float(values(statuses(array, "ema_monitor: ")["inputs"])["flap_cmd [rad]"]) == 0.1
+        actuator.run_until(reader, healthy, 5.0, "healthy again")
+    assert synth_monitor.is_running()
+    assert "refused non-finite" in synth_monitor.stderr()
+
+
+# --------------------------------------------------------------------------- on a live twin
+
+def test_agrees_with_the_twins_mon_lane_during_a_hardover(release_binary, processes, ros):
+    ns = "/live"
+    processes.start("twin_live", [release_binary("ema_twin"), "run", "--ros-args", "-r", f"__ns:={ns}",
+                                  "-p", "initial.theta_o:=0.14"], ready=TWIN_READY)
+    start_monitor(processes, release_binary, "monitor_live", ns=ns)
+    cmd = ros.node.create_publisher(Float64, f"{ns}/ema/flap_cmd", 10)
+    try:
+        with ros.reader(MonitorFlags, f"{ns}/ema_monitor/monitor_flags") as mon, \
+                ros.reader(MonitorFlags, f"{ns}/ema/monitor_flags") as lane:
+            deadline = time.monotonic() + 20.0
+            flags = None
+            while flags is None or not all(not m.stale for m in flags.monitors):
+                assert time.monotonic() < deadline, f"monitor not fed by the twin: {flags}"
+                cmd.publish(Float64(data=0.14))  # the command in force, for position_deviation
+                flags = mon.take(0.2) or flags
+            assert not flags.fault_detected, f"false alarm on the twin's hold: {flags}"
+            time.sleep(0.3)
+            request = InjectFault.Request(kind=InjectFault.Request.HARDOVER, vq=-28.0, vd=0.0, delay=0.0)
+            # A reply can be lost while the twin's reply writer has not yet
+            # matched this fresh client: re-send; "already armed" then means
+            # the first request armed it.
+            response = ros.call_service(InjectFault, f"{ns}/ema/inject_fault", request, timeout=15.0,
+                                        settle=0.5, resend_every=2.0)
+            assert response.accepted or "already armed" in response.message, response.message
+            found = {}
+            deadline = time.monotonic() + 10.0
+            while len(found) < 2:
+                assert time.monotonic() < deadline, f"detections seen: {found}"
+                for key, reader in (("monitor", mon), ("twin", lane)):
+                    msg = reader.take(0.01)
+                    while msg is not None:
+                        if msg.fault_detected and key not in found:
+                            found[key] = msg
+                        msg = reader.take(0.0)
+    finally:
+        ros.node.destroy_publisher(cmd)
+    twin, monitor = found["twin"], found["monitor"]
+    first = twin.first_monitor
+    persistence = by_name(twin)[first].counter_limit * TS
+    period = 1e-3  # node.publish_rate 1 kHz
+    t_twin, t_mon = secs(twin.fault_detected_stamp), secs(monitor.fault_detected_stamp)
+    print(f"\nhardover: twin detected by {first}, monitor by {monitor.first_monitor}, "
+          f"{(t_mon - t_twin) * 1e3:+.3f} ms after the twin (bound {(period + persistence) * 1e3:.1f} ms)")
+    assert monitor.first_monitor == first
+    assert abs(t_mon - t_twin) <= period + persistence
+    assert monitor.source == "ema_monitor" and twin.source == "mon_lane"
+
+
+# --------------------------------------------------------------------------- start-up, parameters, stop
+
+def test_params_file_remaps_and_parameters_served(release_binary, processes, ros, tmp_path):
+    from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+    from rcl_interfaces.srv import GetParameters, SetParameters
+    params = tmp_path / "suite.yaml"
+    params.write_text("/**:\n  ros__parameters:\n    monitors:\n      over_current_count: 70\n"
+                      "/pf/mon_b:\n  ros__parameters:\n    node:\n      hardware_id: ema_b\n"
+                      "      input_timeout: 0.5\n")
+    start_monitor(processes, release_binary, "monitor_pf", "--params-file", str(params), "-r", "__node:=mon_b",
+                  "-r", "ema/currents:=drive/currents", "--log-level", "warn", ns="/pf")
+    array = ros.wait_for_message(DiagnosticArray, "/pf/diagnostics", timeout=15.0)
+    entries = statuses(array, "mon_b: ")
+    assert entries["over_current"].hardware_id == "ema_b"
+    assert values(entries["over_current"])["counter_limit"] == "70"
+    assert level(entries["over_current"]) == STALE, "nothing published: stale, never OK"
+    flags = ros.wait_for_message(MonitorFlags, "/pf/mon_b/monitor_flags", timeout=5.0)
+    assert flags.source == "mon_b" and all(m.stale for m in flags.monitors)
+    # The remapped input is the one it listens to.
+    pub = ros.node.create_publisher(MotorCurrents, "/pf/drive/currents", default_qos(100))
+    try:
+        with ros.reader(MonitorFlags, "/pf/mon_b/monitor_flags") as reader:
+            deadline = time.monotonic() + 10.0
+            while True:
+                mc = MotorCurrents(ia=0.1, ib=-0.05, ic=-0.05, iq=1.0, inverter_enabled=True)
+                mc.header.stamp = stamp_of(time.time())
+                pub.publish(mc)
+                msg = reader.take(0.05)
+                if msg is not None and not by_name(msg)["over_current"].stale:
+                    break
+                assert time.monotonic() < deadline, "remapped ema/currents not used"
+    finally:
+        ros.node.destroy_publisher(pub)
+    got = ros.call_service(GetParameters, "/pf/mon_b/get_parameters",
+                           GetParameters.Request(names=["monitors.over_current_count", "node.input_timeout",
+                                                        "node.hardware_id"]), resend_every=1.0)
+    assert got.values[0].integer_value == 70 and got.values[1].double_value == 0.5
+    assert got.values[2].string_value == "ema_b"
+    value = ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=2.0)
+    result = ros.call_service(SetParameters, "/pf/mon_b/set_parameters",
+                              SetParameters.Request(parameters=[Parameter(name="node.input_timeout", value=value)]))
+    assert not result.results[0].successful and "read-only" in result.results[0].reason
+
+
+@pytest.mark.parametrize("args, needle", [
+    (["-p", "monitors.no_such:=1"], "no_such"),
+    (["-p", "monitors.osm_count:=many"], "monitors.osm_count"),
+    (["-p", "node.input_timeout:=0.0"], "node.input_timeout"),
+    (["-p", "node.input_timeout:=nan"], "node.input_timeout"),
+    (["-p", "node.publish_rate:=100.0"], "node.publish_rate"),
+    (["--bogus"], "--bogus"),
+    (["-r", "__ns:=left"], "__ns:=left"),
+], ids=["unknown", "type", "timeout-zero", "timeout-nan", "unknown-node", "flag", "relative-ns"])
+def test_bad_start_up_is_refused_naming_it(args, needle, release_binary, processes):
+    proc = processes.start("monitor_bad", [release_binary("ema_monitor"), "--ros-args", *args])
+    assert proc.wait(timeout=10.0) == 2
+    assert needle in proc.stderr(), proc.stderr()
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+def test_clean_shutdown_within_one_second(sig, release_binary, processes, ros):
+    ns = f"/mon_{sig.name.lower()}"
+    proc = start_monitor(processes, release_binary, f"monitor_{sig.name}", ns=ns)
+    ros.wait_for_message(MonitorFlags, f"{ns}/ema_monitor/monitor_flags", timeout=15.0)
+    start = time.monotonic()
+    proc.send_signal(sig)
+    status = proc.wait(timeout=5.0)
+    elapsed = time.monotonic() - start
+    assert status == 0, f"exit status {status}\n{proc.stderr()}"
+    assert elapsed <= 1.0, f"took {elapsed:.2f} s"
+    assert "ema_monitor: stopped" in proc.stderr()
