@@ -437,7 +437,9 @@ def test_fast_mode_publishes_clock_and_sim_time_follows(release_binary, processe
         assert sim_span > 0.5, f"sim time advanced only {sim_span:.3f} s in {wall_span:.2f} s"
         assert secs(later.clock) > secs(clock.clock)
         assert secs(js.header.stamp) < 1e6, "stamps are sim time, not wall time"
-        assert abs(node.get_clock().now().nanoseconds * 1e-9 - secs(later.clock)) < 5.0
+        # The follower's time came from /clock: never ahead of a /clock sample taken after it.
+        # (Comparing it with `now()` later would race the twin, which runs ~300x real time.)
+        assert seen[-1][1] <= secs(later.clock) + 1e-9
         executor.shutdown()
         node.destroy_node()
     finally:

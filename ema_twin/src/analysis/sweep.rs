@@ -36,6 +36,17 @@ pub fn run(a: &Args) -> Result<(), OfflineError> {
             reason: "not available for a sweep (use transient for one time history)".into(),
         });
     }
+    for (given, option) in [
+        (a.transient.cmd_bag.is_some(), "--cmd-bag"),
+        (a.transient.record.is_some(), "--record"),
+    ] {
+        if given {
+            return Err(OfflineError::Option {
+                option,
+                reason: "not available for a sweep (use transient for one bag-driven run)".into(),
+            });
+        }
+    }
     let cfg = load_config(&a.common)?;
     let mut p = cfg.model;
     apply_transient_args(&mut p, &a.transient)?;
