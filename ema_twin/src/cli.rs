@@ -79,6 +79,14 @@ pub struct TransientArgs {
     /// Write a PNG plot of θo, ωm, iq and the monitor flags.
     #[arg(long, value_name = "FILE.png")]
     pub plot: Option<PathBuf>,
+    /// Drive the model from a bag's /ema/flap_cmd and /ema/load_cmd at their
+    /// recorded times (the bag's first command at t = 0).
+    #[arg(long, value_name = "BAG")]
+    pub cmd_bag: Option<PathBuf>,
+    /// Write the simulated topics (as the node publishes them at
+    /// node.publish_rate, sim-time stamps) as a rosbag2 bag directory.
+    #[arg(long, value_name = "BAG")]
+    pub record: Option<PathBuf>,
 }
 
 /// The subcommands.
@@ -107,6 +115,14 @@ pub enum Command {
         /// Time of the load step [s].
         #[arg(long, value_name = "S", default_value_t = 0.5)]
         step_at: f64,
+        /// Drive the model from a bag's /ema/flap_cmd and /ema/load_cmd at
+        /// their recorded times (the bag's first command at t = 0).
+        #[arg(long, value_name = "BAG")]
+        cmd_bag: Option<PathBuf>,
+        /// Write the simulated topics (as the node publishes them at
+        /// node.publish_rate, sim-time stamps) as a rosbag2 bag directory.
+        #[arg(long, value_name = "BAG")]
+        record: Option<PathBuf>,
     },
     /// Step-size convergence study of the transient figures, h = Ts/N.
     Converge {

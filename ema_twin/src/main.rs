@@ -26,7 +26,15 @@ fn main() {
             loads,
             load_step,
             step_at,
-        } => offline::hold::run(common, *t_end, *loads, load_step.map(|torque| LoadStep { at: *step_at, torque })),
+            cmd_bag,
+            record,
+        } => offline::hold::run(
+            common,
+            *t_end,
+            *loads,
+            load_step.map(|torque| LoadStep { at: *step_at, torque }),
+            offline::hold::BagIo { cmd_bag: cmd_bag.as_deref(), record: record.as_deref() },
+        ),
         Command::Converge {
             common,
             max_substeps,

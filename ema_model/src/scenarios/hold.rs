@@ -1,7 +1,7 @@
 //! Nominal hold at `scenario.theta_o` under load: the steady-state check of
 //! §8 (`static`) and the false-alarm check of §6.1 (`table2`).
 
-use super::Progress;
+use super::{NoHook, Progress, SampleHook};
 use crate::params::{ModelParams, ParamError};
 use crate::twin::Twin;
 use serde::Serialize;
@@ -60,6 +60,19 @@ pub fn run_hold(
     load_step: Option<LoadStep>,
     progress: Progress<'_>,
 ) -> Result<HoldResult, ParamError> {
+    run_hold_with(p, loads, t_end, load_step, &mut NoHook, progress)
+}
+
+/// [`run_hold`] with a hook that sees (and may command) every sample; the
+/// position error is then measured against the flap command in force.
+pub fn run_hold_with(
+    p: &ModelParams,
+    loads: HoldLoads,
+    t_end: f64,
+    load_step: Option<LoadStep>,
+    hook: &mut dyn SampleHook,
+    progress: Progress<'_>,
+) -> Result<HoldResult, ParamError> {
     if let Some(st) = load_step {
         if !(st.at.is_finite() && st.at >= 0.0 && st.torque.is_finite()) {
             return Err(ParamError::OutOfRange {
@@ -96,15 +109,18 @@ pub fn run_hold(
     for k in 0..n {
         if Some(k) == k_step {
             let st = load_step.expect("k_step implies a step");
-            twin.set_load_extra(st.torque).map_err(|e| ParamError::OutOfRange {
-                key: "load_step".into(),
-                value: st.torque.to_string(),
-                expected: e.to_string(),
-            })?;
+            twin.set_load_extra(st.torque)
+                .map_err(|e| ParamError::OutOfRange {
+                    key: "load_step".into(),
+                    value: st.torque.to_string(),
+                    expected: e.to_string(),
+                })?;
         }
+        hook.before_sample(&mut twin);
         let s = *twin.step();
+        hook.after_sample(&twin);
         sum_iq += s.x.i.iq;
-        err_end = (s.x.theta_o - theta).abs();
+        err_end = (s.x.theta_o - twin.flap_cmd()).abs();
         err_max = err_max.max(err_end);
         osm_max = osm_max.max(twin.monitors().states()[0].value);
         if k % every == 0 {

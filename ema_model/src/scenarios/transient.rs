@@ -1,7 +1,7 @@
 //! The §7.3 failure transient: equilibrium at `scenario.theta_o` (+θomax)
 //! under the static load plus the harmonics, hardover at `t_FI = 0`.
 
-use super::{Progress, TraceRow};
+use super::{NoHook, Progress, SampleHook, TraceRow};
 use crate::fault::{random_hardover, HardoverKind, HardoverRequest};
 use crate::params::{HardoverMode, ModelParams, ParamError};
 use crate::twin::Twin;
@@ -56,6 +56,16 @@ pub fn run_transient(
     record: bool,
     progress: Progress<'_>,
 ) -> Result<TransientResult, ParamError> {
+    run_transient_with(p, record, &mut NoHook, progress)
+}
+
+/// [`run_transient`] with a hook that sees (and may command) every sample.
+pub fn run_transient_with(
+    p: &ModelParams,
+    record: bool,
+    hook: &mut dyn SampleHook,
+    progress: Progress<'_>,
+) -> Result<TransientResult, ParamError> {
     let sc = &p.scenario;
     let vmax = p.inverter.v_dc;
     let hv = match sc.hardover {
@@ -78,12 +88,11 @@ pub fn run_transient(
         }
     };
     let mut twin = Twin::at(p.clone(), sc.theta_o)?;
-    twin.arm_fault(&hv)
-        .map_err(|e| ParamError::OutOfRange {
-            key: "scenario.vq_f".into(),
-            value: format!("{}/{}", hv.vq, hv.vd),
-            expected: e.to_string(),
-        })?;
+    twin.arm_fault(&hv).map_err(|e| ParamError::OutOfRange {
+        key: "scenario.vq_f".into(),
+        value: format!("{}/{}", hv.vq, hv.vd),
+        expected: e.to_string(),
+    })?;
     let n = (sc.t_end / p.sim.ts).round() as u64;
     let theta_o0 = twin.state().theta_o;
     let iq0 = twin.state().i.iq;
@@ -111,7 +120,9 @@ pub fn run_transient(
     };
     let every = (n / 100).max(1);
     for k in 0..=n {
+        hook.before_sample(&mut twin);
         let s = *twin.step();
+        hook.after_sample(&twin);
         let dev = (s.x.theta_o - theta_o0).abs();
         r.dev_max = r.dev_max.max(dev);
         r.peak_omega_m = r.peak_omega_m.max(s.x.omega_m.abs());
