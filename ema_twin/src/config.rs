@@ -3,7 +3,8 @@
 //! `node` group.
 
 use ema_model::params::{
-    apply_override, merge, parse_scalar, ros_parameters, ModelParams, ParamError, DEFAULT_PARAMS_YAML,
+    apply_override, merge, parse_scalar, ros_parameters, ModelParams, ParamError,
+    DEFAULT_PARAMS_YAML,
 };
 use serde::{Deserialize, Serialize};
 use serde_yaml::{Mapping, Value};
@@ -90,14 +91,29 @@ impl NodeParams {
             value: v.to_string(),
             expected: e.into(),
         };
-        if !(self.publish_rate.is_finite() && self.publish_rate > 0.0 && self.publish_rate <= 1.0 / ts) {
-            return Err(bad("node.publish_rate", self.publish_rate, "must be in (0, 1/Ts] Hz"));
+        if !(self.publish_rate.is_finite()
+            && self.publish_rate > 0.0
+            && self.publish_rate <= 1.0 / ts)
+        {
+            return Err(bad(
+                "node.publish_rate",
+                self.publish_rate,
+                "must be in (0, 1/Ts] Hz",
+            ));
         }
         if !(self.time_scale.is_finite() && self.time_scale > 0.0 && self.time_scale <= 1e4) {
-            return Err(bad("node.time_scale", self.time_scale, "must be in (0, 1e4]"));
+            return Err(bad(
+                "node.time_scale",
+                self.time_scale,
+                "must be in (0, 1e4]",
+            ));
         }
         if !(self.diagnostics_period.is_finite() && self.diagnostics_period >= 0.01) {
-            return Err(bad("node.diagnostics_period", self.diagnostics_period, "must be >= 0.01 s"));
+            return Err(bad(
+                "node.diagnostics_period",
+                self.diagnostics_period,
+                "must be >= 0.01 s",
+            ));
         }
         Ok(())
     }
@@ -129,7 +145,10 @@ pub fn split_override(s: &str) -> Result<(String, Value), ConfigError> {
 
 /// Loads the parameter file (`None`: the embedded default) and applies
 /// the overrides in order.
-pub fn load(params_file: Option<&Path>, overrides: &[(String, Value)]) -> Result<Config, ConfigError> {
+pub fn load(
+    params_file: Option<&Path>,
+    overrides: &[(String, Value)],
+) -> Result<Config, ConfigError> {
     let (text, source_name) = match params_file {
         Some(p) => (
             std::fs::read_to_string(p).map_err(|e| ConfigError::Read {
@@ -138,7 +157,10 @@ pub fn load(params_file: Option<&Path>, overrides: &[(String, Value)]) -> Result
             })?,
             p.display().to_string(),
         ),
-        None => (DEFAULT_PARAMS_YAML.to_string(), "embedded default parameters".to_string()),
+        None => (
+            DEFAULT_PARAMS_YAML.to_string(),
+            "embedded default parameters".to_string(),
+        ),
     };
     let perr = |err| ConfigError::Param {
         source_name: source_name.clone(),
@@ -155,7 +177,10 @@ pub fn load(params_file: Option<&Path>, overrides: &[(String, Value)]) -> Result
         apply_override(&mut map, k, v.clone()).map_err(perr)?;
     }
     let model = ModelParams::from_mapping(&map, &["node"]).map_err(perr)?;
-    let node_val = map.get("node").cloned().unwrap_or(Value::Mapping(Mapping::new()));
+    let node_val = map
+        .get("node")
+        .cloned()
+        .unwrap_or(Value::Mapping(Mapping::new()));
     let node: NodeParams = serde_path_to_error_node(node_val).map_err(perr)?;
     node.validate(model.sim.ts).map_err(perr)?;
     Ok(Config {

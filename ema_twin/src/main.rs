@@ -32,8 +32,14 @@ fn main() {
             common,
             *t_end,
             *loads,
-            load_step.map(|torque| LoadStep { at: *step_at, torque }),
-            offline::hold::BagIo { cmd_bag: cmd_bag.as_deref(), record: record.as_deref() },
+            load_step.map(|torque| LoadStep {
+                at: *step_at,
+                torque,
+            }),
+            offline::hold::BagIo {
+                cmd_bag: cmd_bag.as_deref(),
+                record: record.as_deref(),
+            },
         ),
         Command::Converge {
             common,

@@ -146,7 +146,13 @@ pub fn stacked(
         let xl = if k + 1 == panels.len() { xlabel } else { "" };
         // A log-x panel is drawn on a linear axis of log10(x), labelled
         // with x itself, so both kinds share one drawing path.
-        let fx = |x: f64| if panel.log_x { x.max(1e-300).log10() } else { x };
+        let fx = |x: f64| {
+            if panel.log_x {
+                x.max(1e-300).log10()
+            } else {
+                x
+            }
+        };
         let (x0, x1) = if panel.log_x {
             (fx(x0.max(1e-9)), fx(x1.max(1e-9)))
         } else {
@@ -179,7 +185,11 @@ pub fn stacked(
                 .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], c.stroke_width(2)));
         }
         for (i, m) in markers.iter().enumerate() {
-            let c = if i % 2 == 0 { BLACK } else { RGBColor(120, 120, 120) };
+            let c = if i % 2 == 0 {
+                BLACK
+            } else {
+                RGBColor(120, 120, 120)
+            };
             chart
                 .draw_series(LineSeries::new(
                     [(fx(m.x), y0), (fx(m.x), y1)],

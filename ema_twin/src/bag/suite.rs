@@ -81,6 +81,19 @@ pub fn to_cdr<M: serde::Serialize>(m: &M) -> Result<Vec<u8>, String> {
     Ok(v)
 }
 
+/// Deserialises a message of type `M` from CDR bytes with their
+/// encapsulation header (little or big endian, as the header says).
+pub fn from_cdr<M: serde::de::DeserializeOwned>(bytes: &[u8]) -> Result<M, String> {
+    let little = super::raw::check(bytes).map_err(|e| e.to_string())?;
+    let body = &bytes[4..];
+    let decoded = if little {
+        rustdds::cdr_encoding::from_bytes::<M, byteorder::LittleEndian>(body)
+    } else {
+        rustdds::cdr_encoding::from_bytes::<M, byteorder::BigEndian>(body)
+    };
+    decoded.map(|(m, _)| m).map_err(|e| e.to_string())
+}
+
 /// Reads a `std_msgs/msg/Float64` from CDR bytes (with header); the exact
 /// size is checked (header + 8 bytes; trailing alignment padding allowed).
 pub fn float64_from_cdr(bytes: &[u8]) -> Result<f64, String> {

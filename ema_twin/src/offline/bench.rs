@@ -58,9 +58,22 @@ pub fn run(common: &Common, repeat: u32) -> Result<(), OfflineError> {
     if common.json {
         print_json(&v);
     } else {
-        println!("model benchmark (single thread, h = {:e} s, best of {repeat})", p.h());
-        println!("  failure transient  rtf {:8.1}   {:7.1} ns/control step", v["transient"]["rtf"].as_f64().unwrap_or(0.0), v["transient"]["ns_per_control_step"].as_f64().unwrap_or(0.0));
-        println!("  10 s Table 2 hold  rtf {:8.1}   {:7.1} ns/control step", v["hold"]["rtf"].as_f64().unwrap_or(0.0), v["hold"]["ns_per_control_step"].as_f64().unwrap_or(0.0));
+        println!(
+            "model benchmark (single thread, h = {:e} s, best of {repeat})",
+            p.h()
+        );
+        println!(
+            "  failure transient  rtf {:8.1}   {:7.1} ns/control step",
+            v["transient"]["rtf"].as_f64().unwrap_or(0.0),
+            v["transient"]["ns_per_control_step"]
+                .as_f64()
+                .unwrap_or(0.0)
+        );
+        println!(
+            "  10 s Table 2 hold  rtf {:8.1}   {:7.1} ns/control step",
+            v["hold"]["rtf"].as_f64().unwrap_or(0.0),
+            v["hold"]["ns_per_control_step"].as_f64().unwrap_or(0.0)
+        );
     }
     Ok(())
 }

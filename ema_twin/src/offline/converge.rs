@@ -54,7 +54,9 @@ pub fn run(common: &Common, max_substeps: u32, tolerance: f64) -> Result<(), Off
     println!(
         "coarsest N with every figure changing < {} % on halving h: {}; configured: {}",
         tolerance * 100.0,
-        r.recommended_substeps.map(|n| n.to_string()).unwrap_or("none".into()),
+        r.recommended_substeps
+            .map(|n| n.to_string())
+            .unwrap_or("none".into()),
         r.configured_substeps
     );
     Ok(())

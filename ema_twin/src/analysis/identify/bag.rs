@@ -7,13 +7,16 @@
 //! `vd`, `vq` hold the measured open-circuit terminal voltage in the
 //! measured dq frame.
 //!
-//! The CDR (little endian, XCDR1) of the two message types is written and
-//! read here by hand: the field order is that of the `.msg` files.
+//! Messages are the `ema_msgs` types, (de)serialised as CDR by
+//! [`crate::bag::suite`], the recorder's and player's own codec.
 
+use crate::bag::suite::{from_cdr, to_cdr};
 use crate::offline::OfflineError;
 use ema_analysis::identify::Series;
 use ema_bag::{BagReader, BagWriter, QosProfile, TopicInfo, WriterOptions};
+use ema_msgs::msg::MotorCurrents;
 use ema_msgs::registry;
+use ema_msgs::std_types::{Header, JointState, Time};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -71,9 +74,10 @@ pub fn write(dir: &Path, series: &[Series]) -> Result<Vec<PathBuf>, OfflineError
             .map_err(|e| werr(&path, &e))?;
         for k in 0..s.len() {
             let ns = (s.time(k) * 1e9).round() as u64;
-            w.write(tj, ns, ns, &encode_joints(s, k, ns))
-                .map_err(|e| werr(&path, &e))?;
-            w.write(tc, ns, ns, &encode_currents(s, k, ns))
+            let joints = encode_joints(s, k, ns).map_err(|e| werr(&path, &e))?;
+            w.write(tj, ns, ns, &joints).map_err(|e| werr(&path, &e))?;
+            let currents = encode_currents(s, k, ns).map_err(|e| werr(&path, &e))?;
+            w.write(tc, ns, ns, &currents)
                 .map_err(|e| werr(&path, &e))?;
         }
         w.finish().map_err(|e| werr(&path, &e))?;
@@ -268,171 +272,73 @@ struct Currents {
     inverter_enabled: bool,
 }
 
-/// Little-endian CDR writer; alignment counts from after the 4-byte header.
-struct Writer(Vec<u8>);
-
-impl Writer {
-    fn new() -> Self {
-        Writer(vec![0x00, 0x01, 0x00, 0x00])
-    }
-    fn align(&mut self, n: usize) {
-        while !(self.0.len() - 4).is_multiple_of(n) {
-            self.0.push(0);
-        }
-    }
-    fn u32(&mut self, v: u32) {
-        self.align(4);
-        self.0.extend_from_slice(&v.to_le_bytes());
-    }
-    fn f64(&mut self, v: f64) {
-        self.align(8);
-        self.0.extend_from_slice(&v.to_le_bytes());
-    }
-    fn string(&mut self, s: &str) {
-        self.u32(s.len() as u32 + 1);
-        self.0.extend_from_slice(s.as_bytes());
-        self.0.push(0);
-    }
-    fn f64s(&mut self, v: &[f64]) {
-        self.u32(v.len() as u32);
-        for x in v {
-            self.f64(*x);
-        }
-    }
-    fn header(&mut self, ns: u64) {
-        self.u32((ns / 1_000_000_000) as u32);
-        self.u32((ns % 1_000_000_000) as u32);
-        self.string("");
+fn header(ns: u64) -> Header {
+    Header {
+        stamp: Time::from_nanos(ns as i64),
+        frame_id: String::new(),
     }
 }
 
-fn encode_joints(s: &Series, k: usize, ns: u64) -> Vec<u8> {
-    let mut w = Writer::new();
-    w.header(ns);
-    w.u32(2);
-    w.string("ema_motor");
-    w.string("ema_output");
-    w.f64s(&[s.theta_m[k], s.theta_o[k]]);
-    w.f64s(&[s.omega_m[k], s.omega_o[k]]);
-    w.f64s(&[s.t_m[k], s.t_shaft[k]]);
-    w.0
+/// The stamp of `h` [ns]; a negative or malformed time is an error.
+fn stamp_ns(h: &Header) -> Result<u64, String> {
+    let t = &h.stamp;
+    if t.sec < 0 || t.nanosec >= 1_000_000_000 {
+        return Err(format!(
+            "stamp {} s {} ns is not a valid time",
+            t.sec, t.nanosec
+        ));
+    }
+    Ok(t.as_nanos() as u64)
 }
 
-fn encode_currents(s: &Series, k: usize, ns: u64) -> Vec<u8> {
-    let mut w = Writer::new();
-    w.header(ns);
+fn encode_joints(s: &Series, k: usize, ns: u64) -> Result<Vec<u8>, String> {
+    let m = JointState {
+        header: header(ns),
+        name: vec!["ema_motor".into(), "ema_output".into()],
+        position: vec![s.theta_m[k], s.theta_o[k]],
+        velocity: vec![s.omega_m[k], s.omega_o[k]],
+        effort: vec![s.t_m[k], s.t_shaft[k]],
+    };
+    to_cdr(&m)
+}
+
+fn encode_currents(s: &Series, k: usize, ns: u64) -> Result<Vec<u8>, String> {
     let [ia, ib, ic] = s.i_abc[k];
-    for v in [
+    let m = MotorCurrents {
+        header: header(ns),
         ia,
         ib,
         ic,
-        s.id[k],
-        s.iq[k],
-        s.id_ref[k],
-        s.iq_ref[k],
-        s.vd[k],
-        s.vq[k],
-    ] {
-        w.f64(v);
-    }
-    w.0.push(s.inverter_enabled[k] as u8);
-    w.0.push(0); // damper_active: the bench's voltmeter is not a damper
-    w.0
-}
-
-/// Little-endian CDR reader.
-struct Reader<'a> {
-    buf: &'a [u8],
-    pos: usize,
-}
-
-impl<'a> Reader<'a> {
-    fn new(buf: &'a [u8]) -> Result<Self, String> {
-        match buf.get(..2) {
-            Some([0x00, 0x01]) => Ok(Reader { buf, pos: 4 }),
-            Some(_) => Err("not little-endian CDR (only little endian is read)".into()),
-            None => Err("empty message".into()),
-        }
-    }
-    fn take(&mut self, n: usize, align: usize) -> Result<&'a [u8], String> {
-        while !(self.pos - 4).is_multiple_of(align) {
-            self.pos += 1;
-        }
-        let end = self.pos.checked_add(n).ok_or("length overflow")?;
-        let s = self.buf.get(self.pos..end).ok_or("message too short")?;
-        self.pos = end;
-        Ok(s)
-    }
-    fn u32(&mut self) -> Result<u32, String> {
-        let b = self.take(4, 4)?;
-        Ok(u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
-    }
-    fn f64(&mut self) -> Result<f64, String> {
-        let b = self.take(8, 8)?;
-        let mut a = [0u8; 8];
-        a.copy_from_slice(b);
-        Ok(f64::from_le_bytes(a))
-    }
-    fn bool(&mut self) -> Result<bool, String> {
-        Ok(self.take(1, 1)?[0] != 0)
-    }
-    fn string(&mut self) -> Result<String, String> {
-        let n = self.u32()? as usize;
-        let b = self.take(n, 1)?;
-        let b = b
-            .strip_suffix(&[0])
-            .ok_or("string without terminating NUL")?;
-        String::from_utf8(b.to_vec()).map_err(|e| e.to_string())
-    }
-    fn len(&mut self, elem: usize) -> Result<usize, String> {
-        let n = self.u32()? as usize;
-        if n.saturating_mul(elem) > self.buf.len() {
-            return Err("sequence longer than the message".into());
-        }
-        Ok(n)
-    }
-    fn f64s(&mut self) -> Result<Vec<f64>, String> {
-        let n = self.len(8)?;
-        (0..n).map(|_| self.f64()).collect()
-    }
-    fn stamp(&mut self) -> Result<u64, String> {
-        let sec = self.u32()? as i32;
-        let nsec = self.u32()?;
-        if sec < 0 || nsec >= 1_000_000_000 {
-            return Err(format!("stamp {sec} s {nsec} ns is not a valid time"));
-        }
-        let _frame = self.string()?;
-        Ok(sec as u64 * 1_000_000_000 + nsec as u64)
-    }
+        id: s.id[k],
+        iq: s.iq[k],
+        id_ref: s.id_ref[k],
+        iq_ref: s.iq_ref[k],
+        vd: s.vd[k],
+        vq: s.vq[k],
+        inverter_enabled: s.inverter_enabled[k],
+        // The bench's voltmeter is not a damper.
+        damper_active: false,
+    };
+    to_cdr(&m)
 }
 
 fn decode_joints(buf: &[u8]) -> Result<Joints, String> {
-    let mut r = Reader::new(buf)?;
-    let stamp_ns = r.stamp()?;
-    let n = r.len(5)?;
-    let name = (0..n).map(|_| r.string()).collect::<Result<Vec<_>, _>>()?;
+    let m: JointState = from_cdr(buf)?;
     Ok(Joints {
-        stamp_ns,
-        name,
-        position: r.f64s()?,
-        velocity: r.f64s()?,
-        effort: r.f64s()?,
+        stamp_ns: stamp_ns(&m.header)?,
+        name: m.name,
+        position: m.position,
+        velocity: m.velocity,
+        effort: m.effort,
     })
 }
 
 fn decode_currents(buf: &[u8]) -> Result<Currents, String> {
-    let mut r = Reader::new(buf)?;
-    let stamp_ns = r.stamp()?;
-    let mut v = [0.0; 9];
-    for x in &mut v {
-        *x = r.f64()?;
-    }
-    let inverter_enabled = r.bool()?;
-    let _damper = r.bool()?;
+    let m: MotorCurrents = from_cdr(buf)?;
     Ok(Currents {
-        stamp_ns,
-        v,
-        inverter_enabled,
+        stamp_ns: stamp_ns(&m.header)?,
+        v: [m.ia, m.ib, m.ic, m.id, m.iq, m.id_ref, m.iq_ref, m.vd, m.vq],
+        inverter_enabled: m.inverter_enabled,
     })
 }
 
@@ -463,12 +369,12 @@ mod tests {
             ..Series::default()
         };
         let ns = 12_000_000_123;
-        let j = decode_joints(&encode_joints(&s, 0, ns)).unwrap();
+        let j = decode_joints(&encode_joints(&s, 0, ns).unwrap()).unwrap();
         assert_eq!(j.stamp_ns, ns);
         assert_eq!(j.name, ["ema_motor", "ema_output"]);
         assert_eq!(j.position, [1.5, -0.01]);
         assert_eq!(j.effort, [0.2, 50.0]);
-        let c = decode_currents(&encode_currents(&s, 0, ns)).unwrap();
+        let c = decode_currents(&encode_currents(&s, 0, ns).unwrap()).unwrap();
         assert_eq!(c.v, [0.1, 0.2, -0.3, 0.4, -0.5, 0.0, 1.0, 2.0, -3.0]);
         assert!(c.inverter_enabled);
         assert!(decode_currents(&[0, 1, 0, 0, 1]).is_err());
