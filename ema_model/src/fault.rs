@@ -143,12 +143,18 @@ mod tests {
 
     #[test]
     fn refuses_bad_requests() {
-        assert!(matches!(req(f64::NAN, 0.0, 0.0).resolve(28.0), Err(FaultError::NonFinite("vq"))));
+        assert!(matches!(
+            req(f64::NAN, 0.0, 0.0).resolve(28.0),
+            Err(FaultError::NonFinite("vq"))
+        ));
         assert!(matches!(
             req(0.0, 30.0, 0.0).resolve(28.0),
             Err(FaultError::VoltageOutOfRange { field: "vd", .. })
         ));
-        assert!(matches!(req(1.0, 0.0, -1.0).resolve(28.0), Err(FaultError::NegativeDelay(_))));
+        assert!(matches!(
+            req(1.0, 0.0, -1.0).resolve(28.0),
+            Err(FaultError::NegativeDelay(_))
+        ));
         assert!(HardoverKind::from_code(7).is_err());
         assert_eq!(req(-28.0, 0.0, 0.5).resolve(28.0).unwrap().vq, -28.0);
     }

@@ -47,7 +47,13 @@ impl Biquad {
         let q = std::f64::consts::SQRT_2;
         let norm = 1.0 / (1.0 + q * k + k * k);
         let b0 = k * k * norm;
-        Self::new(b0, 2.0 * b0, b0, 2.0 * (k * k - 1.0) * norm, (1.0 - q * k + k * k) * norm)
+        Self::new(
+            b0,
+            2.0 * b0,
+            b0,
+            2.0 * (k * k - 1.0) * norm,
+            (1.0 - q * k + k * k) * norm,
+        )
     }
 
     /// Second-order Butterworth high-pass at `fc` [Hz], Tustin with prewarp.
@@ -55,7 +61,13 @@ impl Biquad {
         let k = (std::f64::consts::PI * fc * t).tan();
         let q = std::f64::consts::SQRT_2;
         let norm = 1.0 / (1.0 + q * k + k * k);
-        Self::new(norm, -2.0 * norm, norm, 2.0 * (k * k - 1.0) * norm, (1.0 - q * k + k * k) * norm)
+        Self::new(
+            norm,
+            -2.0 * norm,
+            norm,
+            2.0 * (k * k - 1.0) * norm,
+            (1.0 - q * k + k * k) * norm,
+        )
     }
 
     /// One sample.

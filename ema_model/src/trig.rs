@@ -143,7 +143,12 @@ mod tests {
     fn rotation_matches_sin_cos() {
         for k in -2000..2000 {
             let theta = 0.731 * k as f64;
-            let delta = 1e-5 * k as f64 + if k % 7 == 0 { 20.0 * std::f64::consts::PI } else { 0.0 };
+            let delta = 1e-5 * k as f64
+                + if k % 7 == 0 {
+                    20.0 * std::f64::consts::PI
+                } else {
+                    0.0
+                };
             let a = Phasor::new(theta).rotated(delta);
             let b = Phasor::new(theta + delta);
             // The reference itself carries the rounding of θ + δ (≈ |θ| ε).
@@ -166,7 +171,9 @@ mod tests {
 
     #[test]
     fn round_fast_matches_round_ties_even() {
-        for x in [-2.5, -1.5, -0.5, 0.49999, 0.5, 1.5, 2.5, 1234.5678, -9.87e10] {
+        for x in [
+            -2.5, -1.5, -0.5, 0.49999, 0.5, 1.5, 2.5, 1234.5678, -9.87e10,
+        ] {
             assert_eq!(round_fast(x), x.round_ties_even());
         }
     }

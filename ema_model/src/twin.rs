@@ -347,8 +347,12 @@ impl Twin {
             InverterMode::Open
         };
         let (vd, vq) = if mode == InverterMode::Enabled {
-            let (vd_l, vq_l) =
-                voltage_limit::limit(self.p.inverter.voltage_limit, self.p.inverter.v_dc, vd_c, vq_c);
+            let (vd_l, vq_l) = voltage_limit::limit(
+                self.p.inverter.voltage_limit,
+                self.p.inverter.v_dc,
+                vd_c,
+                vq_c,
+            );
             // Rot(θe,COM − θe): cos/sin of the difference from both angles.
             let cd = com.cos_e * ce + com.sin_e * se;
             let sd = com.sin_e * ce - com.cos_e * se;

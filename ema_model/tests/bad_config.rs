@@ -19,7 +19,10 @@ fn with(key: &str, value: &str) -> Result<ModelParams, ParamError> {
 fn assert_names(r: Result<ModelParams, ParamError>, needle: &str) {
     match r {
         Ok(_) => panic!("accepted, expected an error naming {needle}"),
-        Err(e) => assert!(e.to_string().contains(needle), "`{e}` does not name {needle}"),
+        Err(e) => assert!(
+            e.to_string().contains(needle),
+            "`{e}` does not name {needle}"
+        ),
     }
 }
 
@@ -40,7 +43,10 @@ fn unknown_key_is_named() {
 fn wrong_type_is_named() {
     assert_names(with("motor.pole_pairs", "ten"), "motor.pole_pairs");
     assert_names(with("ses.enabled", "3.5"), "ses.enabled");
-    assert_names(with("inverter.voltage_limit", "sideways"), "inverter.voltage_limit");
+    assert_names(
+        with("inverter.voltage_limit", "sideways"),
+        "inverter.voltage_limit",
+    );
 }
 
 #[test]
@@ -73,8 +79,14 @@ fn mismatched_lists_are_named() {
 fn bad_layout_is_refused() {
     assert!(matches!(load("not: [valid"), Err(ParamError::Yaml(_))));
     assert!(matches!(load("- a\n- b\n"), Err(ParamError::Layout(_))));
-    assert!(matches!(load("other_node:\n  ros__parameters: {}\n"), Err(ParamError::Layout(_))));
-    assert!(matches!(load("ema_twin:\n  params: {}\n"), Err(ParamError::Layout(_))));
+    assert!(matches!(
+        load("other_node:\n  ros__parameters: {}\n"),
+        Err(ParamError::Layout(_))
+    ));
+    assert!(matches!(
+        load("ema_twin:\n  params: {}\n"),
+        Err(ParamError::Layout(_))
+    ));
     // A valid file with only some keys takes the defaults for the rest.
     let p = load("ema_twin:\n  ros__parameters:\n    motor:\n      r: 1.6\n").unwrap();
     assert_eq!(p.motor.r, 1.6);

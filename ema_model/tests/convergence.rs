@@ -17,8 +17,16 @@ fn check(mut p: ema_model::ModelParams, what: &str) {
     let rb = run_transient(&b, false, &mut no_progress).unwrap();
     assert!(ra.t_fd.is_some(), "{what}: the fault must be detected");
     let (c, fig) = max_rel_change(&ra, &rb);
-    assert!(c < 0.005, "{what}: {fig} changes by {:.4} % on halving h", c * 100.0);
-    assert!(c < 0.001, "{what}: default N misses the 0.1 % rule ({fig}: {:.4} %)", c * 100.0);
+    assert!(
+        c < 0.005,
+        "{what}: {fig} changes by {:.4} % on halving h",
+        c * 100.0
+    );
+    assert!(
+        c < 0.001,
+        "{what}: default N misses the 0.1 % rule ({fig}: {:.4} %)",
+        c * 100.0
+    );
 }
 
 #[test]

@@ -18,7 +18,13 @@ fn q_current_step_matches_linear_dq_model() {
     let (l, r) = (p.motor.l, p.motor.r);
     let a = (-r * ts / l).exp();
 
-    let mut plant = Plant::new(&p, PlantState { temperature: 20.0, ..Default::default() });
+    let mut plant = Plant::new(
+        &p,
+        PlantState {
+            temperature: 20.0,
+            ..Default::default()
+        },
+    );
     let mut pi_twin = Pi::new(&p.control.current, ts);
     let mut pi_ref = Pi::new(&p.control.current, ts);
     let mut i_ref_model = 0.0;
@@ -28,7 +34,12 @@ fn q_current_step_matches_linear_dq_model() {
     for k in 0..400 {
         let iq = plant.state.i.iq;
         let v = pi_twin.step(iq_dem - iq);
-        plant.advance(&PlantInput { vd: 0.0, vq: v, mode: InverterMode::Enabled, t_extra: 0.0 });
+        plant.advance(&PlantInput {
+            vd: 0.0,
+            vq: v,
+            mode: InverterMode::Enabled,
+            t_extra: 0.0,
+        });
         let vr = pi_ref.step(iq_dem - i_ref_model);
         i_ref_model = a * i_ref_model + (1.0 - a) * vr / r;
         max_err = max_err.max((plant.state.i.iq - i_ref_model).abs());
@@ -36,6 +47,12 @@ fn q_current_step_matches_linear_dq_model() {
             reached = plant.state.i.iq;
         }
     }
-    assert!(max_err < 1e-4, "largest difference {max_err} A on a 1 A step");
-    assert!((reached - iq_dem).abs() < 0.05, "settles near the demand: {reached}");
+    assert!(
+        max_err < 1e-4,
+        "largest difference {max_err} A on a 1 A step"
+    );
+    assert!(
+        (reached - iq_dem).abs() < 0.05,
+        "settles near the demand: {reached}"
+    );
 }

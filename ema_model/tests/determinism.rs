@@ -10,8 +10,19 @@ fn bits(trace: &[TraceRow]) -> Vec<u64> {
         .iter()
         .flat_map(|r| {
             [
-                r.t, r.theta_o, r.omega_o, r.theta_m, r.omega_m, r.id, r.iq, r.i_mag, r.vd, r.vq,
-                r.theta_dem, r.t_shaft, r.temperature,
+                r.t,
+                r.theta_o,
+                r.omega_o,
+                r.theta_m,
+                r.omega_m,
+                r.id,
+                r.iq,
+                r.i_mag,
+                r.vd,
+                r.vq,
+                r.theta_dem,
+                r.t_shaft,
+                r.temperature,
             ]
             .map(f64::to_bits)
             .into_iter()

@@ -22,7 +22,12 @@ fn mode_frequency(theta_o: f64) -> (f64, f64) {
     x.theta_o += 5e-4; // small perturbation, stays in contact (δfp ≈ 8 mrad)
     let mut plant = Plant::new(&p, x);
     plant.command_brakes(0.0);
-    let input = PlantInput { vd: 0.0, vq: 0.0, mode: InverterMode::Open, t_extra: 0.0 };
+    let input = PlantInput {
+        vd: 0.0,
+        vq: 0.0,
+        mode: InverterMode::Open,
+        t_extra: 0.0,
+    };
     let (mut t, mut y) = (Vec::new(), Vec::new());
     for k in 0..2_000 {
         plant.advance(&input);
@@ -38,7 +43,11 @@ fn drivetrain_mode_matches_sqrt_ks_over_jo() {
     for th in [0.0, 0.07, 0.14] {
         let (w, w0) = mode_frequency(th);
         let rel = (w - w0).abs() / w0;
-        assert!(rel < 0.02, "θo = {th}: ω = {w:.2} rad/s vs sqrt(ks/Jo) = {w0:.2} ({:.3} %)", rel * 100.0);
+        assert!(
+            rel < 0.02,
+            "θo = {th}: ω = {w:.2} rad/s vs sqrt(ks/Jo) = {w0:.2} ({:.3} %)",
+            rel * 100.0
+        );
         // 70–77 Hz over the stroke (MODEL.md §2.2).
         let f = w / (2.0 * std::f64::consts::PI);
         assert!((69.0..=78.0).contains(&f), "{f} Hz");

@@ -47,7 +47,12 @@ fn drift(substeps: u32) -> f64 {
     };
     let e0 = energy(&p, &x0);
     let mut plant = Plant::new(&p, x0);
-    let input = PlantInput { vd: 0.0, vq: 0.0, mode: InverterMode::Enabled, t_extra: 0.0 };
+    let input = PlantInput {
+        vd: 0.0,
+        vq: 0.0,
+        mode: InverterMode::Enabled,
+        t_extra: 0.0,
+    };
     let mut worst: f64 = 0.0;
     for _ in 0..5_000 {
         plant.advance(&input);
@@ -61,5 +66,8 @@ fn energy_conserved_to_integrator_accuracy() {
     let (e1, e2, e4) = (drift(1), drift(2), drift(4));
     assert!(e1 < 2e-3, "relative energy error {e1} at h = Ts");
     assert!(e4 < 2e-4, "relative energy error {e4} at h = Ts/4");
-    assert!(e2 < 0.5 * e1 && e4 < 0.5 * e2, "error must fall with h: {e1} {e2} {e4}");
+    assert!(
+        e2 < 0.5 * e1 && e4 < 0.5 * e2,
+        "error must fall with h: {e1} {e2} {e4}"
+    );
 }

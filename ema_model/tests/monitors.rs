@@ -14,13 +14,19 @@ fn homing_under_100_nm_preload_reads_the_true_deformation() {
     let s = tw.sample().sensors;
     let x = tw.state();
     let delta_true = x.theta_m / p.drivetrain.tau_g - x.theta_o;
-    assert!(delta_true > 8e-3, "preload deforms the drivetrain: {delta_true}");
+    assert!(
+        delta_true > 8e-3,
+        "preload deforms the drivetrain: {delta_true}"
+    );
     for (name, th_m, th_o) in [
         ("COM", s.theta_m_com, s.theta_o_com),
         ("MON", s.theta_m_mon, s.theta_o_mon),
     ] {
         let d = th_m / p.drivetrain.tau_g - th_o;
-        assert!((d - delta_true).abs() < 2e-5, "{name} lane reads δ = {d}, true {delta_true}");
+        assert!(
+            (d - delta_true).abs() < 2e-5,
+            "{name} lane reads δ = {d}, true {delta_true}"
+        );
     }
     // Homing on the turn nearest τg θo lands one turn off (12.6 mrad).
     let mut q = p.clone();
@@ -30,7 +36,10 @@ fn homing_under_100_nm_preload_reads_the_true_deformation() {
     let d = s.theta_m_com / p.drivetrain.tau_g - s.theta_o_com;
     let err = (d - delta_true).abs();
     let turn = 2.0 * std::f64::consts::PI / p.drivetrain.tau_g;
-    assert!((err - turn).abs() < 1e-4, "unloaded homing error {err}, one turn is {turn}");
+    assert!(
+        (err - turn).abs() < 1e-4,
+        "unloaded homing error {err}, one turn is {turn}"
+    );
 }
 
 #[test]
@@ -38,20 +47,36 @@ fn literal_osm_false_alarms_in_the_table2_hold() {
     let mut p = common::defaults();
     p.monitors.osm_filter = OsmFilter::None;
     let r = run_hold(&p, HoldLoads::Table2, 1.0, None, &mut no_progress).unwrap();
-    assert!(r.confirmed.contains(&"over_speed"), "literal OSM: {:?}", r.confirmed);
+    assert!(
+        r.confirmed.contains(&"over_speed"),
+        "literal OSM: {:?}",
+        r.confirmed
+    );
 }
 
 #[test]
 fn default_osm_filter_holds_without_false_alarm() {
     let p = common::defaults();
     let r = run_hold(&p, HoldLoads::Table2, 10.0, None, &mut no_progress).unwrap();
-    assert!(r.confirmed.is_empty(), "10 s Table 2 hold: {:?}", r.confirmed);
+    assert!(
+        r.confirmed.is_empty(),
+        "10 s Table 2 hold: {:?}",
+        r.confirmed
+    );
     for (t0, step) in [(0.0, -100.0), (-100.0, 100.0), (0.0, 100.0)] {
         let mut q = p.clone();
         q.load.static_torque = t0;
-        let st = LoadStep { at: 0.2, torque: step };
+        let st = LoadStep {
+            at: 0.2,
+            torque: step,
+        };
         let r = run_hold(&q, HoldLoads::Static, 1.5, Some(st), &mut no_progress).unwrap();
-        assert!(r.confirmed.is_empty(), "{t0} → {} N·m step: {:?}", t0 + step, r.confirmed);
+        assert!(
+            r.confirmed.is_empty(),
+            "{t0} → {} N·m step: {:?}",
+            t0 + step,
+            r.confirmed
+        );
     }
 }
 
@@ -67,10 +92,19 @@ fn hardover_is_detected_and_the_reaction_follows() {
     assert!((0.0245..=0.0275).contains(&t_fd), "t_FD {t_fd}");
     assert!((r.t_fc.unwrap() - t_fd - 0.051).abs() < 1e-9);
     // 25–30 mrad maximum deviation with the damper.
-    assert!((0.024..=0.031).contains(&r.dev_max), "dev max {}", r.dev_max);
+    assert!(
+        (0.024..=0.031).contains(&r.dev_max),
+        "dev max {}",
+        r.dev_max
+    );
     // Inverter off and damper on from t_FD; brakes engaged from t_FC.
     for row in &r.trace {
-        assert_eq!(row.inverter_enabled, row.t < t_fd - 1e-9, "inverter at {}", row.t);
+        assert_eq!(
+            row.inverter_enabled,
+            row.t < t_fd - 1e-9,
+            "inverter at {}",
+            row.t
+        );
         assert_eq!(row.damper_active, row.t >= t_fd - 1e-9);
         if row.t > r.t_fc.unwrap() + 1e-4 {
             assert!(row.brake_engaged);

@@ -18,7 +18,11 @@ struct Hold {
 }
 
 fn hold(theta: f64, t_static: f64, ideal: bool, friction: bool) -> Hold {
-    let mut p = if ideal { common::ideal() } else { common::defaults() };
+    let mut p = if ideal {
+        common::ideal()
+    } else {
+        common::defaults()
+    };
     if !friction {
         // Without friction the Table 4 speed loop destabilises the 77 Hz
         // drivetrain mode (docs/model.md, "loop stability"); the linear check
@@ -53,7 +57,11 @@ fn hold(theta: f64, t_static: f64, ideal: bool, friction: bool) -> Hold {
         }
     }
     let iq_expected = -t_static / (p.drivetrain.tau_g * p.kt());
-    assert!(tw.monitors().confirmed_names().is_empty(), "{:?}", tw.monitors().confirmed_names());
+    assert!(
+        tw.monitors().confirmed_names().is_empty(),
+        "{:?}",
+        tw.monitors().confirmed_names()
+    );
     Hold {
         err_end: (tw.state().theta_o - theta).abs(),
         err_mean: e_sum / n as f64,
@@ -67,8 +75,17 @@ fn hold(theta: f64, t_static: f64, ideal: bool, friction: bool) -> Hold {
 fn integral_action_removes_the_error_without_friction() {
     for (theta, t) in [(0.14, -100.0), (0.0, -100.0), (-0.07, 60.0)] {
         let h = hold(theta, t, true, false);
-        assert!(h.err_end < 1e-8, "theta {theta}, T {t}: steady error {}", h.err_end);
-        assert!(h.diq.abs() <= h.band, "theta {theta}, T {t}: iq off by {} > {}", h.diq, h.band);
+        assert!(
+            h.err_end < 1e-8,
+            "theta {theta}, T {t}: steady error {}",
+            h.err_end
+        );
+        assert!(
+            h.diq.abs() <= h.band,
+            "theta {theta}, T {t}: iq off by {} > {}",
+            h.diq,
+            h.band
+        );
     }
 }
 
@@ -76,9 +93,22 @@ fn integral_action_removes_the_error_without_friction() {
 fn hold_with_friction_has_zero_mean_error_and_table_current() {
     for (theta, t) in [(0.14, -100.0), (0.1, 100.0)] {
         let h = hold(theta, t, true, true);
-        assert!(h.err_mean.abs() < 5e-6, "theta {theta}: mean error {}", h.err_mean);
-        assert!(h.err_max < 2e-4, "theta {theta}: hunting amplitude {}", h.err_max);
-        assert!(h.diq.abs() <= h.band, "theta {theta}: iq off by {} > {}", h.diq, h.band);
+        assert!(
+            h.err_mean.abs() < 5e-6,
+            "theta {theta}: mean error {}",
+            h.err_mean
+        );
+        assert!(
+            h.err_max < 2e-4,
+            "theta {theta}: hunting amplitude {}",
+            h.err_max
+        );
+        assert!(
+            h.diq.abs() <= h.band,
+            "theta {theta}: iq off by {} > {}",
+            h.diq,
+            h.band
+        );
     }
 }
 

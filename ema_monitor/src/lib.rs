@@ -14,7 +14,7 @@
 #![warn(missing_docs)]
 
 pub mod checks;
-pub mod log;
+
 pub mod node;
 pub mod params;
 pub mod report;

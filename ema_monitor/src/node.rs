@@ -46,9 +46,9 @@ use smol::future::FutureExt as _;
 use smol::stream::StreamExt as _;
 
 use crate::checks::{Checks, Input};
-use crate::log::{Level, Logger, Throttle};
 use crate::params::{self, MonitorConfig};
 use crate::report::{self, Diagnostics};
+use ema_ros::log::{Level, Logger, Throttle};
 
 /// The node's name before `__node` remaps.
 pub const NODE_NAME: &str = "ema_monitor";

@@ -35,11 +35,11 @@
 //! Unknown names, wrong types and out-of-range values refuse start-up with
 //! a message naming the parameter. All parameters are declared read-only.
 
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
 use ema_model::params::{apply_override, ros_parameters, ModelParams, DEFAULT_PARAMS_YAML};
-use ema_ros::params::{from_yaml, ParameterValue};
+use ema_ros::params::{flatten, to_yaml, value_text, ParameterValue, Validator};
 use serde_yaml::{Mapping, Value};
 
 /// The ROS built-in `use_sim_time`.
@@ -104,36 +104,6 @@ pub enum ParamsError {
     /// The combination is refused (no single parameter is at fault).
     #[error("parameters refused: {0}")]
     Combination(String),
-}
-
-/// The text of a parameter value, for messages.
-pub fn value_text(v: &ParameterValue) -> String {
-    match v {
-        ParameterValue::NotSet => "<not set>".to_owned(),
-        ParameterValue::Boolean(b) => b.to_string(),
-        ParameterValue::Integer(i) => i.to_string(),
-        ParameterValue::Double(d) => d.to_string(),
-        ParameterValue::String(s) => format!("{s:?}"),
-        other => format!("{other:?}"),
-    }
-}
-
-fn to_yaml(v: &ParameterValue) -> Result<Value, String> {
-    fn seq<T: Clone + Into<Value>>(items: &[T]) -> Value {
-        Value::Sequence(items.iter().cloned().map(Into::into).collect())
-    }
-    Ok(match v {
-        ParameterValue::NotSet => return Err("no value given".to_owned()),
-        ParameterValue::Boolean(b) => Value::Bool(*b),
-        ParameterValue::Integer(i) => Value::Number((*i).into()),
-        ParameterValue::Double(d) => Value::Number((*d).into()),
-        ParameterValue::String(s) => Value::String(s.clone()),
-        ParameterValue::ByteArray(a) => seq(a),
-        ParameterValue::BooleanArray(a) => seq(a),
-        ParameterValue::IntegerArray(a) => seq(a),
-        ParameterValue::DoubleArray(a) => seq(a),
-        ParameterValue::StringArray(a) => seq(a),
-    })
 }
 
 fn refuse(name: &str, value: &ParameterValue, reason: impl Into<String>) -> ParamsError {
@@ -306,47 +276,18 @@ pub fn load(overrides: &[(String, ParameterValue)]) -> Result<MonitorConfig, Par
     })
 }
 
-/// Dotted `(name, value)` pairs of a nested mapping.
-fn flatten(prefix: &str, map: &Mapping, out: &mut Vec<(String, ParameterValue)>) {
-    for (key, value) in map {
-        let Some(key) = key.as_str() else { continue };
-        let name = if prefix.is_empty() {
-            key.to_owned()
-        } else {
-            format!("{prefix}.{key}")
-        };
-        match value {
-            Value::Mapping(inner) => flatten(&name, inner, out),
-            other => {
-                if let Ok(v) = from_yaml(other) {
-                    out.push((name, v));
-                }
-            }
-        }
-    }
-}
-
-/// A parameter validator as `ros2-client` takes it.
-pub type Validator = dyn Fn(&str, &ParameterValue) -> Result<(), String> + Send + Sync;
-
-/// Accepts the declarations made while the node is created, then (once
-/// `frozen` is set) refuses every set with the reason.
+/// The parameter validator of the node: read-only once it runs.
 pub fn read_only_validator(frozen: Arc<AtomicBool>) -> Box<Validator> {
-    Box::new(move |name, value| {
-        if !frozen.load(Ordering::SeqCst) {
-            return Ok(());
-        }
-        Err(format!(
-            "parameter '{name}' is read-only: ema_monitor does not change its checks while it \
-             runs; restart it with `--ros-args -p {name}:={}`",
-            value_text(value)
-        ))
-    })
+    ema_ros::params::read_only_validator(
+        frozen,
+        "ema_monitor does not change its checks while it runs",
+    )
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::sync::atomic::Ordering;
     use ParameterValue as P;
 
     fn p(name: &str, v: P) -> (String, P) {

@@ -11,6 +11,7 @@
 //! * [`qos`]: the suite's QoS profiles, never the crate defaults;
 //! * [`service`]: typed servers and clients with the Enhanced mapping;
 //! * [`shutdown`]: SIGINT / SIGTERM handling for an orderly stop;
+//! * [`log`]: the nodes' rcl-style log (stderr and `/rosout`), `--log-level`;
 //! * [`monitoring`]: health monitors ([`ema_model::mon`]) as `MonitorFlags`
 //!   and `DiagnosticStatus`, shared by the twin and the monitor node.
 //!
@@ -39,6 +40,7 @@
 
 pub mod context;
 pub mod error;
+pub mod log;
 pub mod monitoring;
 pub mod names;
 pub mod node;

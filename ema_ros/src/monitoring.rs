@@ -291,7 +291,13 @@ mod tests {
         assert_eq!(s.hardware_id, "hw1");
         let v = values(&s);
         assert_eq!(
-            (v["value"], v["limit"], v["unit"], v["counter"], v["counter_limit"]),
+            (
+                v["value"],
+                v["limit"],
+                v["unit"],
+                v["counter"],
+                v["counter_limit"]
+            ),
             ("5", "4.4", "A", "1", "50")
         );
         assert_eq!(v["persistence [s]"], "0.000100");

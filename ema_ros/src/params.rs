@@ -82,6 +82,86 @@ pub fn from_yaml(value: &Value) -> Result<ParameterValue, String> {
     }
 }
 
+/// The text of a parameter value, for messages.
+pub fn value_text(v: &ParameterValue) -> String {
+    match v {
+        ParameterValue::NotSet => "<not set>".to_owned(),
+        ParameterValue::Boolean(b) => b.to_string(),
+        ParameterValue::Integer(i) => i.to_string(),
+        ParameterValue::Double(d) => d.to_string(),
+        ParameterValue::String(s) => format!("{s:?}"),
+        ParameterValue::ByteArray(a) => format!("{a:?}"),
+        ParameterValue::BooleanArray(a) => format!("{a:?}"),
+        ParameterValue::IntegerArray(a) => format!("{a:?}"),
+        ParameterValue::DoubleArray(a) => format!("{a:?}"),
+        ParameterValue::StringArray(a) => format!("{a:?}"),
+    }
+}
+
+/// A ROS parameter value as the YAML value a parameter file would hold
+/// (the inverse of [`from_yaml`]).
+pub fn to_yaml(v: &ParameterValue) -> Result<Value, String> {
+    fn seq<T: Clone + Into<Value>>(items: &[T]) -> Value {
+        Value::Sequence(items.iter().cloned().map(Into::into).collect())
+    }
+    Ok(match v {
+        ParameterValue::NotSet => return Err("no value given".to_owned()),
+        ParameterValue::Boolean(b) => Value::Bool(*b),
+        ParameterValue::Integer(i) => Value::Number((*i).into()),
+        ParameterValue::Double(d) => Value::Number((*d).into()),
+        ParameterValue::String(s) => Value::String(s.clone()),
+        ParameterValue::ByteArray(a) => seq(a),
+        ParameterValue::BooleanArray(a) => seq(a),
+        ParameterValue::IntegerArray(a) => seq(a),
+        ParameterValue::DoubleArray(a) => seq(a),
+        ParameterValue::StringArray(a) => seq(a),
+    })
+}
+
+/// Dotted `(name, value)` pairs of a nested mapping (`motor: {r: 1.53}` →
+/// `motor.r`), appended to `out`. Values with no ROS parameter type (an
+/// empty array, a mapping in a sequence) are left out.
+pub fn flatten(prefix: &str, map: &serde_yaml::Mapping, out: &mut Vec<(String, ParameterValue)>) {
+    for (key, value) in map {
+        let Some(key) = key.as_str() else { continue };
+        let name = if prefix.is_empty() {
+            key.to_owned()
+        } else {
+            format!("{prefix}.{key}")
+        };
+        match value {
+            Value::Mapping(inner) => flatten(&name, inner, out),
+            other => {
+                if let Ok(v) = from_yaml(other) {
+                    out.push((name, v));
+                }
+            }
+        }
+    }
+}
+
+/// A parameter validator as `ros2-client` takes it.
+pub type Validator = dyn Fn(&str, &ParameterValue) -> Result<(), String> + Send + Sync;
+
+/// The validator of a node whose parameters are read-only: accepts the
+/// declarations made while the node is created, then (once `frozen` is set)
+/// refuses every set, saying why (`why`, e.g. "ema_twin does not change its
+/// physics while it runs") and how to set it instead (restart with `-p`).
+pub fn read_only_validator(
+    frozen: std::sync::Arc<std::sync::atomic::AtomicBool>,
+    why: &'static str,
+) -> Box<Validator> {
+    Box::new(move |name, value| {
+        if !frozen.load(std::sync::atomic::Ordering::SeqCst) {
+            return Ok(());
+        }
+        Err(format!(
+            "parameter '{name}' is read-only: {why}; restart it with `--ros-args -p {name}:={}`",
+            value_text(value)
+        ))
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

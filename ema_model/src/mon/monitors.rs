@@ -159,10 +159,13 @@ impl MonitorBank {
     #[inline]
     pub fn update(&mut self, x: &MonitorInputs, dt_ns: u64) -> Option<MonitorId> {
         let dt = dt_ns as f64 * 1e-9;
-        let osm = x.omega_o.filter(|v| v.is_finite()).map(|w| match &mut self.osm_filter {
-            Some(f) => f.step_dt(w, dt),
-            None => w,
-        });
+        let osm = x
+            .omega_o
+            .filter(|v| v.is_finite())
+            .map(|w| match &mut self.osm_filter {
+                Some(f) => f.step_dt(w, dt),
+                None => w,
+            });
         let values = [
             osm.map(f64::abs),
             x.iq.map(f64::abs),

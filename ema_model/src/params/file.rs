@@ -27,8 +27,7 @@ impl std::fmt::Display for ParamSource {
 /// parameter file. A `/**` wildcard entry is accepted too (its parameters
 /// come first; the node's own entry overrides them).
 pub fn ros_parameters(text: &str, node_name: &str) -> Result<Mapping, ParamError> {
-    let root: Value =
-        serde_yaml::from_str(text).map_err(|e| ParamError::Yaml(e.to_string()))?;
+    let root: Value = serde_yaml::from_str(text).map_err(|e| ParamError::Yaml(e.to_string()))?;
     let Value::Mapping(root) = root else {
         return Err(ParamError::Layout(
             "the file's top level must be a mapping `<node_name>: ros__parameters: ...`".into(),

@@ -100,13 +100,22 @@ impl ModelParams {
         non_negative("motor.d_vfm", m.d_vfm)?;
         finite("motor.r_temp_coeff", m.r_temp_coeff)?;
         if m.r_temp_coeff.abs() > 0.1 {
-            return Err(bad("motor.r_temp_coeff", m.r_temp_coeff, "must be in [-0.1, 0.1] 1/K"));
+            return Err(bad(
+                "motor.r_temp_coeff",
+                m.r_temp_coeff,
+                "must be in [-0.1, 0.1] 1/K",
+            ));
         }
         let n = m.cogging_amplitudes.len();
         if m.cogging_indices.len() != n || m.cogging_phases.len() != n {
             return Err(bad(
                 "motor.cogging_indices",
-                format!("{} / {} / {}", n, m.cogging_indices.len(), m.cogging_phases.len()),
+                format!(
+                    "{} / {} / {}",
+                    n,
+                    m.cogging_indices.len(),
+                    m.cogging_phases.len()
+                ),
                 "cogging_amplitudes, cogging_indices and cogging_phases must have the same length",
             ));
         }
@@ -118,7 +127,11 @@ impl ModelParams {
         }
         for (i, k) in m.cogging_indices.iter().enumerate() {
             if *k == 0 || *k > 1000 {
-                return Err(bad(&format!("motor.cogging_indices[{i}]"), k, "must be in 1..=1000"));
+                return Err(bad(
+                    &format!("motor.cogging_indices[{i}]"),
+                    k,
+                    "must be in 1..=1000",
+                ));
             }
         }
 
@@ -134,7 +147,11 @@ impl ModelParams {
         non_negative("drivetrain.d_vfo", d.d_vfo)?;
         non_negative("drivetrain.freeplay", d.freeplay)?;
         if !(d.gear_efficiency > 0.0 && d.gear_efficiency <= 1.0) {
-            return Err(bad("drivetrain.gear_efficiency", d.gear_efficiency, "must be in (0, 1]"));
+            return Err(bad(
+                "drivetrain.gear_efficiency",
+                d.gear_efficiency,
+                "must be in (0, 1]",
+            ));
         }
         positive("drivetrain.theta_stop", d.theta_stop)?;
         if d.theta_stop < d.theta_o_max {
@@ -173,8 +190,14 @@ impl ModelParams {
             ));
         }
         for j in 0..n {
-            finite(&format!("load.harmonic_amplitudes[{j}]"), l.harmonic_amplitudes[j])?;
-            non_negative(&format!("load.harmonic_frequencies[{j}]"), l.harmonic_frequencies[j])?;
+            finite(
+                &format!("load.harmonic_amplitudes[{j}]"),
+                l.harmonic_amplitudes[j],
+            )?;
+            non_negative(
+                &format!("load.harmonic_frequencies[{j}]"),
+                l.harmonic_frequencies[j],
+            )?;
             finite(&format!("load.harmonic_phases[{j}]"), l.harmonic_phases[j])?;
             if l.harmonic_frequencies[j] >= 0.5 / self.h() {
                 return Err(bad(
@@ -264,7 +287,11 @@ impl ModelParams {
 
         let th = self.initial.theta_o;
         if !(th.is_finite() && th.abs() <= d.theta_stop) {
-            return Err(bad("initial.theta_o", th, "must be finite with |θo| <= theta_stop"));
+            return Err(bad(
+                "initial.theta_o",
+                th,
+                "must be finite with |θo| <= theta_stop",
+            ));
         }
         let sc = &self.scenario;
         if !(sc.theta_o.is_finite() && sc.theta_o.abs() <= c.theta_cmd_max) {
@@ -276,10 +303,18 @@ impl ModelParams {
         }
         let vmax = i.v_dc;
         if !(sc.vq_f.is_finite() && sc.vq_f.abs() <= vmax) {
-            return Err(bad("scenario.vq_f", sc.vq_f, "must be finite with |vq_f| <= v_dc"));
+            return Err(bad(
+                "scenario.vq_f",
+                sc.vq_f,
+                "must be finite with |vq_f| <= v_dc",
+            ));
         }
         if !(sc.vd_f.is_finite() && sc.vd_f.abs() <= vmax) {
-            return Err(bad("scenario.vd_f", sc.vd_f, "must be finite with |vd_f| <= v_dc"));
+            return Err(bad(
+                "scenario.vd_f",
+                sc.vd_f,
+                "must be finite with |vd_f| <= v_dc",
+            ));
         }
         positive("scenario.t_end", sc.t_end)?;
         if sc.t_end > 3600.0 {

@@ -42,7 +42,10 @@ mod tests {
         for b in [-10.0, -1e-3, -1e-6, 0.0, 2e-4, 3e-3, 5.0] {
             let x = solve_dissipative(b, k, c, t, w);
             let lhs = x + k * (c * x + sliding(x, t, w));
-            assert!((lhs - b).abs() < 1e-12 * (1.0 + b.abs()), "b={b} x={x} lhs={lhs}");
+            assert!(
+                (lhs - b).abs() < 1e-12 * (1.0 + b.abs()),
+                "b={b} x={x} lhs={lhs}"
+            );
         }
     }
 }

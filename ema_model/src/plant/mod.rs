@@ -293,9 +293,17 @@ impl Plant {
             InverterMode::Enabled => pmsm::cayley_step(
                 s.i, input.vd, input.vq, s.omega_m, r, c.l, c.nd, c.lambda_m, dt,
             ),
-            InverterMode::Damper => {
-                pmsm::cayley_step(s.i, 0.0, 0.0, s.omega_m, r + c.r_d, c.l, c.nd, c.lambda_m, dt)
-            }
+            InverterMode::Damper => pmsm::cayley_step(
+                s.i,
+                0.0,
+                0.0,
+                s.omega_m,
+                r + c.r_d,
+                c.l,
+                c.nd,
+                c.lambda_m,
+                dt,
+            ),
             InverterMode::Open => Currents::default(),
         };
     }

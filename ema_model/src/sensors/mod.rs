@@ -144,7 +144,9 @@ impl SensorSuite {
             self.i_abc[1].read(i_true[1], te),
             self.i_abc[2].read(i_true[2], te),
         ];
-        let theta_m_com = self.unwrap_com.update(self.resolver.read(x.theta_m, x.theta_m));
+        let theta_m_com = self
+            .unwrap_com
+            .update(self.resolver.read(x.theta_m, x.theta_m));
         let theta_m_mon = self
             .unwrap_mon
             .update(self.mon_encoder.read(x.theta_m, x.theta_m));

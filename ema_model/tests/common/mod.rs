@@ -28,7 +28,11 @@ pub fn zero_crossing_frequency(t: &[f64], y: &[f64]) -> f64 {
             crossings.push(t[k - 1] + f * (t[k] - t[k - 1]));
         }
     }
-    assert!(crossings.len() >= 6, "too few crossings: {}", crossings.len());
+    assert!(
+        crossings.len() >= 6,
+        "too few crossings: {}",
+        crossings.len()
+    );
     let n = crossings.len() - 1;
     let half = (crossings[n] - crossings[0]) / n as f64;
     std::f64::consts::PI / half

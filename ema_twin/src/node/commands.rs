@@ -18,8 +18,8 @@ use ema_ros::ros2_client::Subscription;
 use ema_ros::{qos, RosError, RosNode};
 use smol::stream::StreamExt as _;
 
-use super::log::{Logger, Throttle};
 use super::model::{ModelHandle, Request};
+use ema_ros::log::{Logger, Throttle};
 
 /// Quiet time after which the next refusal starts a new burst.
 pub const BURST_GAP: Duration = Duration::from_secs(2);
@@ -218,7 +218,7 @@ async fn forward(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::node::log::Level;
+    use ema_ros::log::Level;
 
     #[test]
     fn refusals_are_counted_and_the_last_valid_value_kept() {

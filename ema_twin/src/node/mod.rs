@@ -26,7 +26,7 @@
 pub mod clock;
 pub mod commands;
 pub mod diagnostics;
-pub mod log;
+
 pub mod model;
 pub mod params;
 pub mod services;
@@ -48,7 +48,7 @@ use crate::config::TimeMode;
 use clock::TimeBase;
 use commands::{Commands, Input, InputStats};
 use diagnostics::Diagnostics;
-use log::{Level, Logger};
+use ema_ros::log::{Level, Logger};
 use model::{ModelHandle, ModelSetup};
 use services::Services;
 use topics::{Templates, Topics};

@@ -21,11 +21,11 @@
 //! services is refused with the reason (the physics cannot change under a
 //! running twin; restart with `-p`).
 
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
-use ema_ros::params::{from_yaml, ParameterValue};
-use serde_yaml::{Mapping, Value};
+use ema_ros::params::{flatten, to_yaml, value_text, ParameterValue, Validator};
+use serde_yaml::Value;
 
 use crate::config::{self, Config, ConfigError};
 
@@ -63,41 +63,6 @@ pub enum ParamsError {
     /// The combination is refused (no single parameter is at fault).
     #[error("parameters refused: {0}")]
     Combination(String),
-}
-
-/// The text of a parameter value, for messages.
-pub fn value_text(v: &ParameterValue) -> String {
-    match v {
-        ParameterValue::NotSet => "<not set>".to_owned(),
-        ParameterValue::Boolean(b) => b.to_string(),
-        ParameterValue::Integer(i) => i.to_string(),
-        ParameterValue::Double(d) => d.to_string(),
-        ParameterValue::String(s) => format!("{s:?}"),
-        ParameterValue::ByteArray(a) => format!("{a:?}"),
-        ParameterValue::BooleanArray(a) => format!("{a:?}"),
-        ParameterValue::IntegerArray(a) => format!("{a:?}"),
-        ParameterValue::DoubleArray(a) => format!("{a:?}"),
-        ParameterValue::StringArray(a) => format!("{a:?}"),
-    }
-}
-
-/// A ROS parameter value as the YAML value `config::load` applies.
-pub fn to_yaml(v: &ParameterValue) -> Result<Value, String> {
-    fn seq<T: Clone + Into<Value>>(items: &[T]) -> Value {
-        Value::Sequence(items.iter().cloned().map(Into::into).collect())
-    }
-    Ok(match v {
-        ParameterValue::NotSet => return Err("no value given".to_owned()),
-        ParameterValue::Boolean(b) => Value::Bool(*b),
-        ParameterValue::Integer(i) => Value::Number((*i).into()),
-        ParameterValue::Double(d) => Value::Number((*d).into()),
-        ParameterValue::String(s) => Value::String(s.clone()),
-        ParameterValue::ByteArray(a) => seq(a),
-        ParameterValue::BooleanArray(a) => seq(a),
-        ParameterValue::IntegerArray(a) => seq(a),
-        ParameterValue::DoubleArray(a) => seq(a),
-        ParameterValue::StringArray(a) => seq(a),
-    })
 }
 
 fn bool_param(name: &str, v: &ParameterValue) -> Result<bool, ParamsError> {
@@ -180,49 +145,19 @@ pub fn load(overrides: &[(String, ParameterValue)]) -> Result<NodeConfig, Params
     })
 }
 
-/// Dotted `(name, value)` pairs of a nested mapping. Values with no ROS
-/// parameter type (an empty array) are left out.
-fn flatten(prefix: &str, map: &Mapping, out: &mut Vec<(String, ParameterValue)>) {
-    for (key, value) in map {
-        let Some(key) = key.as_str() else { continue };
-        let name = if prefix.is_empty() {
-            key.to_owned()
-        } else {
-            format!("{prefix}.{key}")
-        };
-        match value {
-            Value::Mapping(inner) => flatten(&name, inner, out),
-            other => {
-                if let Ok(v) = from_yaml(other) {
-                    out.push((name, v));
-                }
-            }
-        }
-    }
-}
-
-/// A parameter validator as `ros2-client` takes it.
-pub type Validator = dyn Fn(&str, &ParameterValue) -> Result<(), String> + Send + Sync;
-
-/// The parameter validator of the node: accepts the declarations made while
-/// the node is created, then (once `frozen` is set) refuses every set with
-/// the reason. `use_sim_time` is checked by `ros2-client` itself (any bool).
+/// The parameter validator of the node: read-only once it runs
+/// (`use_sim_time` is checked by `ros2-client` itself, any bool).
 pub fn read_only_validator(frozen: Arc<AtomicBool>) -> Box<Validator> {
-    Box::new(move |name, value| {
-        if !frozen.load(Ordering::SeqCst) {
-            return Ok(());
-        }
-        Err(format!(
-            "parameter '{name}' is read-only: ema_twin does not change its physics or timing \
-             while it runs; restart it with `--ros-args -p {name}:={}`",
-            value_text(value)
-        ))
-    })
+    ema_ros::params::read_only_validator(
+        frozen,
+        "ema_twin does not change its physics or timing while it runs",
+    )
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::sync::atomic::Ordering;
     use ParameterValue as P;
 
     fn p(name: &str, v: P) -> (String, P) {

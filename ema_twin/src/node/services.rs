@@ -21,8 +21,8 @@ use ema_msgs::std_types::{Trigger, TriggerResponse};
 use ema_ros::service::ServiceServer;
 use ema_ros::{qos, RosError, RosNode};
 
-use super::log::{Logger, Throttle};
 use super::model::{ModelHandle, Request};
+use ema_ros::log::{Logger, Throttle};
 
 /// The two servers.
 pub struct Services {

@@ -28,8 +28,8 @@ use smol::channel::Receiver;
 use super::clock::TimeBase;
 use super::commands::InputStats;
 use super::diagnostics::Diagnostics;
-use super::log::{Logger, Throttle};
 use super::model::Snapshot;
+use ema_ros::log::{Logger, Throttle};
 
 /// The publishers.
 pub struct Topics {

@@ -2,16 +2,16 @@
 //! and, once the node exists, the same record on `/rosout`. The level comes
 //! from `--log-level LEVEL` (or `--log-level <node name>:=LEVEL`).
 //!
-//! Only the main (async) thread logs; the model thread never does, so a
-//! log line can never delay a control sample.
+//! Shared by the nodes of the suite (`ema_twin run`, `ema_monitor`). In the
+//! twin only the main (async) thread logs, never the model thread.
 
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
-use ema_ros::ros2_client::builtin_interfaces::Time as RosoutTime;
-use ema_ros::ros2_client::log::LogLevel as RosoutLevel;
-use ema_ros::ros2_client::rosout::{NodeLoggingHandle, RosoutRaw};
-use ema_ros::ros_args::{LogLevel as ArgLevel, RosArgs};
+use crate::ros_args::{LogLevel as ArgLevel, RosArgs};
+use ros2_client::builtin_interfaces::Time as RosoutTime;
+use ros2_client::log::LogLevel as RosoutLevel;
+use ros2_client::rosout::{NodeLoggingHandle, RosoutRaw};
 
 /// Severity of a log record, ordered.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
