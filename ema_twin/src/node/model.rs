@@ -38,6 +38,10 @@ use crate::config::TimeMode;
 /// Queue of requests to the model thread.
 const REQUEST_QUEUE: usize = 64;
 
+/// How often the model thread, held back by a full snapshot queue in fast
+/// mode, looks for room again while it serves requests.
+const BACKPRESSURE_POLL: std::time::Duration = std::time::Duration::from_micros(200);
+
 /// A reply channel (capacity 1).
 pub type Reply<T> = Sender<T>;
 
@@ -242,11 +246,34 @@ impl ModelLoop {
                     Err(TrySendError::Full(_)) => self.stats.dropped += 1,
                     Err(TrySendError::Closed(_)) => return,
                 }
-            } else {
-                if self.snapshots.send_blocking(snapshot).is_err() {
-                    return;
+            } else if !self.send_with_backpressure(snapshot) {
+                return;
+            }
+        }
+    }
+
+    /// Fast mode: waits for room in the snapshot queue (the publisher sets
+    /// the pace), serving requests meanwhile, so a command, fault or reset
+    /// is never stuck behind a full queue. `false`: stop (receiver gone,
+    /// stop requested or request channel closed).
+    fn send_with_backpressure(&mut self, snapshot: Snapshot) -> bool {
+        let mut pending = snapshot;
+        loop {
+            match self.snapshots.try_send(pending) {
+                Ok(()) => {
+                    self.stats.sent += 1;
+                    return true;
                 }
-                self.stats.sent += 1;
+                Err(TrySendError::Closed(_)) => return false,
+                Err(TrySendError::Full(s)) => pending = s,
+            }
+            if self.stop.load(Ordering::Relaxed) {
+                return false;
+            }
+            match self.requests.recv_timeout(BACKPRESSURE_POLL) {
+                Ok(r) => self.handle(r),
+                Err(RecvTimeoutError::Timeout) => {}
+                Err(RecvTimeoutError::Disconnected) => return false,
             }
         }
     }
