@@ -32,7 +32,8 @@ Helpers (also importable: ``from conftest import wait_for_message``):
     ``wait_for_message(node, msg_type, topic, timeout, qos)`` -> first message;
     ``collect(node, msg_type, topic, duration, qos)`` -> messages over ``duration``
         seconds after the first one arrives;
-    ``call_service(node, srv_type, name, request, timeout)`` -> the response.
+    ``call_service(node, srv_type, name, request, timeout)`` -> the response;
+    ``read_rosbags(path)`` -> every message of a bag, typed from its own schemas.
     They read with a wait set and ``take`` (no executor: spinning costs ~10x more
     per message) and succeed only on real traffic, an answered call or a received
     message; never trust graph counts (a Rust node that exited stays in the graph
@@ -499,3 +500,21 @@ class Ros:
 def ros(ros_node) -> Ros:
     """:class:`Ros` on the module's node."""
     return Ros(ros_node)
+
+
+def read_rosbags(path: Path) -> dict[str, list]:
+    """Every message of a rosbag2 bag as ``{topic: [(log_time_ns, msg), ...]}``, read with
+    the ``rosbags`` library and decoded with types built from the bag's own schemas only."""
+    from rosbags.rosbag2 import Reader
+    from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+
+    store = get_typestore(Stores.EMPTY)
+    out: dict[str, list] = {}
+    with Reader(path) as r:
+        types = {}
+        for c in r.connections:
+            types.update(get_types_from_msg(c.msgdef.data, c.msgtype))
+        store.register(types)
+        for c, t, raw in r.messages():
+            out.setdefault(c.topic, []).append((t, store.deserialize_cdr(raw, c.msgtype)))
+    return out

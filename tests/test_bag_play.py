@@ -19,10 +19,10 @@ from pathlib import Path
 import pytest
 from mcap.writer import Writer as McapWriter
 from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
-from rosbags.rosbag2 import Reader, StoragePlugin, Writer
-from rosbags.typesys import Stores, get_typestore, get_types_from_msg
+from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.typesys import Stores, get_typestore
 
-from conftest import default_qos
+from conftest import default_qos, read_rosbags
 
 REPO = Path(__file__).resolve().parents[1]
 READY = r"ema_twin: ready as (\S+)"
@@ -33,20 +33,6 @@ THETA_MAX = 0.14        # control.theta_cmd_max [rad]
 INF = QosTime(sec=9223372036, nsec=854775807)
 QOS = Qos(QosHistory.KEEP_LAST, 10, QosReliability.RELIABLE, QosDurability.VOLATILE, INF, INF,
           QosLiveliness.AUTOMATIC, INF, False)
-
-
-def read_rosbags(path: Path) -> dict[str, list]:
-    """Every message, decoded with types built from the bag's own schemas only."""
-    store = get_typestore(Stores.EMPTY)
-    out: dict[str, list] = {}
-    with Reader(path) as r:
-        types = {}
-        for c in r.connections:
-            types.update(get_types_from_msg(c.msgdef.data, c.msgtype))
-        store.register(types)
-        for c, t, raw in r.messages():
-            out.setdefault(c.topic, []).append((t, store.deserialize_cdr(raw, c.msgtype)))
-    return out
 
 
 def write_rosbags_bag(path: Path, values: list[float], period_ns: int) -> None:

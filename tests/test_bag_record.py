@@ -16,30 +16,14 @@ from pathlib import Path
 import pytest
 from mcap.reader import make_reader
 from mcap.stream_reader import StreamReader
-from rosbags.rosbag2 import Reader
-from rosbags.typesys import Stores, get_typestore, get_types_from_msg
 
-from conftest import default_qos
+from conftest import default_qos, read_rosbags
 
 RECORDING = r"ema_twin record: recording (\d+) topic"
 READY = r"ema_twin: ready as (\S+)"
 SUITE = ["/joint_states", "/ema/currents", "/ema/stator_temperature", "/ema/monitor_flags",
          "/diagnostics"]
 CHUNK_MAX_S = 1.0  # ema_bag's chunk duration bound
-
-
-def read_rosbags(path: Path) -> dict[str, list]:
-    """Every message of a bag, decoded with types built from the bag's own schemas only."""
-    store = get_typestore(Stores.EMPTY)
-    out: dict[str, list] = {}
-    with Reader(path) as r:
-        types = {}
-        for c in r.connections:
-            types.update(get_types_from_msg(c.msgdef.data, c.msgtype))
-        store.register(types)
-        for c, t, raw in r.messages():
-            out.setdefault(c.topic, []).append((t, store.deserialize_cdr(raw, c.msgtype)))
-    return out
 
 
 def check_mcap_structure(mcap_file: Path) -> dict[str, int]:
