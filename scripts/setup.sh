@@ -13,6 +13,9 @@
 #    venv, so `.venv/bin/python -c "import ema_msgs.msg"` works with no extra
 #    environment (rebuilt only when its package files change).
 #
+# 0. applies the project's patches to the registry crates rustdds and
+#    ros2-client (scripts/patch_crates.sh: build/patched/, .cargo/config.toml);
+#
 # Idempotent; a second run takes a few seconds. No ROS installation needed.
 # The Rust side is built separately: cargo build --release --workspace.
 # Environment: PYTHON (interpreter to create the venv with, default python3).
@@ -34,6 +37,9 @@ mkdir -p "$ROOT/build"
 # One set-up at a time (CI and a developer may start it together).
 exec 9>"$ROOT/build/.setup.lock"
 if command -v flock >/dev/null; then flock 9; fi
+
+# --- 0. the patched DDS crates -------------------------------------------
+bash "$ROOT/scripts/patch_crates.sh"
 
 # --- 1. the venv ----------------------------------------------------------
 pick_python() {
