@@ -151,6 +151,16 @@ impl RosNode {
         name: &str,
         qos: &QosProfile,
     ) -> Result<Publisher<T>, RosError> {
+        self.publisher_as::<T, T>(name, qos)
+    }
+
+    /// A publisher on `name` of ROS type `T` whose messages are `M`, which
+    /// must serialise exactly as `T` (e.g. a reused, shared `T` buffer).
+    pub fn publisher_as<T: RosType, M: serde::Serialize>(
+        &mut self,
+        name: &str,
+        qos: &QosProfile,
+    ) -> Result<Publisher<M>, RosError> {
         let (topic, what) = self.topic::<T>("publisher", name, qos)?;
         self.node
             .create_publisher(&topic, Some(qos.clone()))

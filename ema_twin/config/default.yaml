@@ -119,3 +119,6 @@ ema_twin:
       frame_id: ""          # header.frame_id of the state topics
       hardware_id: ema_twin # diagnostics hardware_id
       diagnostics_period: 1.0   # [s]
+      spin_before_deadline: 0.0002  # [s] spun, not slept, before each publish deadline
+      sched_priority: 0     # SCHED_FIFO 1..99 for the model thread and DDS loop; 0 = normal
+      cpu_affinity: -1      # CPU of the model thread; -1 = any

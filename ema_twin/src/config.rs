@@ -68,6 +68,15 @@ pub struct NodeParams {
     pub hardware_id: String,
     /// Period of the diagnostics [s]. Default 1.
     pub diagnostics_period: f64,
+    /// The final stretch before each publish deadline that the model thread
+    /// spins instead of sleeping [s of wall time], in [0, 0.005]. Default
+    /// 0.0002 (see `node::timing`).
+    pub spin_before_deadline: f64,
+    /// SCHED_FIFO priority of the model/publish thread and the DDS event
+    /// loop, 1..=99; 0 = normal scheduling. Default 0 (see `node::sched`).
+    pub sched_priority: i64,
+    /// CPU the model/publish thread is pinned to; -1 = any. Default -1.
+    pub cpu_affinity: i64,
 }
 
 impl Default for NodeParams {
@@ -80,6 +89,9 @@ impl Default for NodeParams {
             frame_id: String::new(),
             hardware_id: "ema_twin".into(),
             diagnostics_period: 1.0,
+            spin_before_deadline: 0.0002,
+            sched_priority: 0,
+            cpu_affinity: -1,
         }
     }
 }
@@ -113,6 +125,28 @@ impl NodeParams {
                 "node.diagnostics_period",
                 self.diagnostics_period,
                 "must be >= 0.01 s",
+            ));
+        }
+        if !(self.spin_before_deadline.is_finite() && (0.0..=0.005).contains(&self.spin_before_deadline))
+        {
+            return Err(bad(
+                "node.spin_before_deadline",
+                self.spin_before_deadline,
+                "must be in [0, 0.005] s",
+            ));
+        }
+        if !(0..=99).contains(&self.sched_priority) {
+            return Err(bad(
+                "node.sched_priority",
+                self.sched_priority as f64,
+                "must be 0 (normal scheduling) or a SCHED_FIFO priority 1..=99",
+            ));
+        }
+        if !(-1..1024).contains(&self.cpu_affinity) {
+            return Err(bad(
+                "node.cpu_affinity",
+                self.cpu_affinity as f64,
+                "must be -1 (any CPU) or a CPU index 0..1023",
             ));
         }
         Ok(())
@@ -219,5 +253,28 @@ mod tests {
         assert!(e.to_string().contains("node.publish_rate"), "{e}");
         let e = load(None, &[split_override("node.bogus=1").unwrap()]).unwrap_err();
         assert!(e.to_string().contains("bogus"), "{e}");
+    }
+
+    #[test]
+    fn scheduling_parameters_are_validated() {
+        let ok = [
+            "node.spin_before_deadline=0",
+            "node.spin_before_deadline=0.005",
+            "node.sched_priority=99",
+            "node.cpu_affinity=0",
+        ];
+        for o in ok {
+            load(None, &[split_override(o).unwrap()]).unwrap();
+        }
+        for (o, key) in [
+            ("node.spin_before_deadline=0.01", "node.spin_before_deadline"),
+            ("node.spin_before_deadline=-0.001", "node.spin_before_deadline"),
+            ("node.sched_priority=100", "node.sched_priority"),
+            ("node.sched_priority=-1", "node.sched_priority"),
+            ("node.cpu_affinity=-2", "node.cpu_affinity"),
+        ] {
+            let e = load(None, &[split_override(o).unwrap()]).unwrap_err();
+            assert!(e.to_string().contains(key), "{o}: {e}");
+        }
     }
 }

@@ -17,9 +17,29 @@
 //!   WARN while the last value received on an input was refused.
 //! * `<node>: twin`: reaction state (ERROR once a fault is detected, WARN
 //!   while a hardover is armed or acting undetected), `fault_stamp` and
-//!   `fault_detected_stamp` (stamps in s, 9 decimals), timing (snapshots
-//!   dropped, late publishes, lateness; WARN on any drop, or when more than
-//!   1 % of the publishes since the last array were late), model and node time.
+//!   `fault_detected_stamp` (stamps in s, 9 decimals), model and node time,
+//!   and timing:
+//!   * `lateness_p50 / p99 / p999 [ms]` over the publishes since the last
+//!     array (`lateness_window_publishes` of them) and `lateness_p99_total
+//!     [ms]` since the start: how long after its deadline each sample went
+//!     to DDS (upper bounds within 19 %, from [`super::timing::LatenessHistogram`];
+//!     empty in `fast` mode, which has no deadlines); `late_publishes` (more
+//!     than one period late), `max_lateness [ms]`, `lag [ms]` (the last);
+//!   * `snapshots_sent`, `snapshots_dropped` and `messages_dropped`: samples
+//!     of which a message could not be handed to DDS (a reliable reader's
+//!     window was full), i.e. publishes actually lost.
+//!
+//!   Lateness alone never raises the level: a slow machine on which the twin
+//!   keeps up (every sample published, maybe late) stays OK, with the
+//!   percentiles telling how late. Lost publishes are reported once: the
+//!   first array after the loss is WARN with the counts since the previous
+//!   array (and the node logs one line); the next one is OK again unless more
+//!   were lost.
+//!
+//! The model thread forwards a snapshot to this (main-thread) builder only
+//! when an array may be due ([`Gate`]): every period, and on a change of the
+//! model's part of the change signature or after a command, at most one per
+//! [`HOLDOFF_NS`].
 
 use std::cell::RefCell;
 
@@ -33,15 +53,93 @@ use super::timing::TimingStats;
 /// Least node time between two arrays sent on a change [ns] (20 ms).
 pub const HOLDOFF_NS: i64 = 20_000_000;
 
-/// What a change is detected on.
+/// The model's part of what a change is detected on.
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct Signature {
+struct ModelSignature {
     levels: [u8; 6],
     first: Option<ema_model::mon::MonitorId>,
     flags: [bool; 6],
+    resets: u32,
+    dropped: u64,
+}
+
+impl ModelSignature {
+    fn of(s: &Snapshot) -> ModelSignature {
+        let x = &s.sample;
+        ModelSignature {
+            levels: monitor_levels(&s.monitors),
+            first: s.first,
+            flags: [
+                x.fault_detected,
+                x.inverter_enabled,
+                x.damper_active,
+                x.brake_commanded,
+                x.brake_engaged,
+                x.hardover_active || s.fault_ns.is_some(),
+            ],
+            resets: s.resets,
+            dropped: s.timing.dropped,
+        }
+    }
+}
+
+/// What a change is detected on.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Signature {
+    model: ModelSignature,
     refused: [u64; 2],
     last_refused: [bool; 2],
-    resets: u32,
+}
+
+/// Whether an array is due at node time `now_ns`: the first, then every
+/// `period_ns`, or `HOLDOFF_NS` after the last one when a change is pending.
+fn array_due(last_sent_ns: Option<i64>, now_ns: i64, period_ns: i64, pending: bool) -> bool {
+    match last_sent_ns {
+        None => true,
+        Some(t) => {
+            let since = now_ns.saturating_sub(t);
+            // A reset of the node clock cannot happen (it runs on), but be safe.
+            since < 0 || since >= period_ns || (pending && since >= HOLDOFF_NS)
+        }
+    }
+}
+
+/// The model thread's filter: which snapshots go to the main thread's
+/// [`Diagnostics`] (a superset of the ones it builds an array for).
+#[derive(Debug)]
+pub struct Gate {
+    period_ns: i64,
+    last_sent_ns: Option<i64>,
+    last: Option<ModelSignature>,
+    pending: bool,
+}
+
+impl Gate {
+    /// For arrays every `period_s` [s of node time].
+    pub fn new(period_s: f64) -> Gate {
+        Gate {
+            period_ns: (period_s * 1e9).round() as i64,
+            last_sent_ns: None,
+            last: None,
+            pending: false,
+        }
+    }
+
+    /// Whether to forward `s`; `command` says a command was handled since
+    /// the last call (its refusal counters may have changed). Cheap, no heap.
+    pub fn forward(&mut self, s: &Snapshot, command: bool) -> bool {
+        let sig = ModelSignature::of(s);
+        if self.last != Some(sig) || command {
+            self.last = Some(sig);
+            self.pending = true;
+        }
+        let due = array_due(self.last_sent_ns, s.node_ns, self.period_ns, self.pending);
+        if due {
+            self.last_sent_ns = Some(s.node_ns);
+            self.pending = false;
+        }
+        due
+    }
 }
 
 /// Decides when to publish and builds the arrays.
@@ -78,39 +176,22 @@ impl Diagnostics {
         }
     }
 
-    /// Whether an array is due with snapshot `s` (call once per snapshot).
+    /// Whether an array is due with snapshot `s` (call for every snapshot
+    /// the [`Gate`] forwards).
     pub fn due(&mut self, s: &Snapshot, inputs: &[RefCell<InputStats>; 2]) -> bool {
-        let x = &s.sample;
         let sig = Signature {
-            levels: monitor_levels(&s.monitors),
-            first: s.first,
-            flags: [
-                x.fault_detected,
-                x.inverter_enabled,
-                x.damper_active,
-                x.brake_commanded,
-                x.brake_engaged,
-                x.hardover_active || s.fault_ns.is_some(),
-            ],
+            model: ModelSignature::of(s),
             refused: [inputs[0].borrow().refused, inputs[1].borrow().refused],
             last_refused: [
                 inputs[0].borrow().last_refused,
                 inputs[1].borrow().last_refused,
             ],
-            resets: s.resets,
         };
         if self.last != Some(sig) {
             self.last = Some(sig);
             self.pending = true;
         }
-        match self.last_sent_ns {
-            None => true,
-            Some(t) => {
-                let since = s.node_ns.saturating_sub(t);
-                // A reset of the node clock cannot happen (it runs on), but be safe.
-                since < 0 || since >= self.period_ns || (self.pending && since >= HOLDOFF_NS)
-            }
-        }
+        array_due(self.last_sent_ns, s.node_ns, self.period_ns, self.pending)
     }
 
     /// The array for snapshot `s`, stamped `stamp`; `stamp_of` turns node
@@ -206,17 +287,18 @@ impl Diagnostics {
             (OK, "running".to_owned())
         };
         let prev = &self.last_timing;
-        // A few late wake-ups on a loaded machine are normal; more than 1 %
-        // of the publishes since the last report, or any drop, is not.
-        let sent = t.sent.saturating_sub(prev.sent).max(1);
-        if t.dropped > prev.dropped || (t.late - prev.late) * 100 > sent {
+        let lost = t.dropped.saturating_sub(prev.dropped);
+        if lost > 0 {
             level = level.max(WARN);
             message.push_str(&format!(
-                "; behind: {} snapshots dropped, {} late publishes since the last report",
-                t.dropped - prev.dropped,
-                t.late - prev.late
+                "; {lost} publishes lost since the last report ({} messages; {} in total): a \
+                 reliable reader's window was full",
+                t.failed_messages.saturating_sub(prev.failed_messages),
+                t.dropped
             ));
         }
+        let window = t.lateness.since(&prev.lateness);
+        let ms = |q: Option<f64>| q.map(|v| format!("{:.3}", v * 1e3)).unwrap_or_default();
         let values = vec![
             kv("time_mode", self.mode),
             kv("node_time [s]", format!("{:.4}", s.node_ns as f64 * 1e-9)),
@@ -234,10 +316,119 @@ impl Diagnostics {
             kv("resets", s.resets),
             kv("snapshots_sent", t.sent),
             kv("snapshots_dropped", t.dropped),
+            kv("messages_dropped", t.failed_messages),
+            kv("lateness_window_publishes", window.total()),
+            kv("lateness_p50 [ms]", ms(window.quantile(0.5))),
+            kv("lateness_p99 [ms]", ms(window.quantile(0.99))),
+            kv("lateness_p999 [ms]", ms(window.quantile(0.999))),
+            kv("lateness_p99_total [ms]", ms(t.lateness.quantile(0.99))),
             kv("late_publishes", t.late),
             kv("max_lateness [ms]", format!("{:.3}", t.max_late_s * 1e3)),
             kv("lag [ms]", format!("{:.3}", t.lag_s * 1e3)),
         ];
         self.monitors.status("twin", level, message, values)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::node::commands::Input;
+    use ema_model::{ModelParams, Twin};
+
+    fn snapshot(twin: &Twin, node_ns: i64, timing: TimingStats) -> Snapshot {
+        Snapshot {
+            node_ns,
+            sample: *twin.sample(),
+            monitors: *twin.monitors().states(),
+            first: None,
+            fault_detected_ns: None,
+            fault_ns: None,
+            load_extra: 0.0,
+            timing,
+            resets: 0,
+        }
+    }
+
+    fn twin_of(array: &DiagnosticArray) -> &DiagnosticStatus {
+        array
+            .status
+            .iter()
+            .find(|s| s.name.ends_with(": twin"))
+            .unwrap()
+    }
+
+    fn value<'a>(s: &'a DiagnosticStatus, key: &str) -> &'a str {
+        &s.values.iter().find(|kv| kv.key == key).unwrap().value
+    }
+
+    #[test]
+    fn lateness_alone_is_ok_lost_publishes_warn_once() {
+        let mut twin = Twin::new(ModelParams::embedded_default()).unwrap();
+        twin.step();
+        let inputs = [
+            RefCell::new(InputStats::new(Input::Flap, 0.0)),
+            RefCell::new(InputStats::new(Input::Load, 0.0)),
+        ];
+        let mut d = Diagnostics::new("ema_twin", "ema_twin", "realtime", 1.0, 1e-4);
+        let mut t = TimingStats::default();
+        let build = |d: &mut Diagnostics, ns: i64, t: TimingStats| {
+            let s = snapshot(&twin, ns, t);
+            d.build(&s, &inputs, Time::default(), |_| Time::default())
+        };
+        // Half the publishes more than a period late, none lost: OK, with percentiles.
+        for i in 0..1000 {
+            t.record_lateness(if i % 2 == 0 { 0.002 } else { 20e-6 }, 0.001);
+            t.sent += 1;
+        }
+        let a = build(&mut d, 0, t);
+        let s = twin_of(&a);
+        assert_eq!(s.level, OK, "{}", s.message);
+        assert_eq!(value(s, "late_publishes"), "500");
+        assert_eq!(value(s, "lateness_window_publishes"), "1000");
+        let p50: f64 = value(s, "lateness_p50 [ms]").parse().unwrap();
+        let p99: f64 = value(s, "lateness_p99 [ms]").parse().unwrap();
+        assert!((0.02..0.024).contains(&p50), "{p50}");
+        assert!((2.0..2.4).contains(&p99), "{p99}");
+        // 3 publishes lost: WARN once, with the counts.
+        t.dropped += 3;
+        t.failed_messages += 5;
+        let a = build(&mut d, 1_000_000_000, t);
+        let s = twin_of(&a);
+        assert_eq!(s.level, WARN);
+        assert!(
+            s.message.contains("3 publishes lost since the last report (5 messages; 3 in total)"),
+            "{}",
+            s.message
+        );
+        assert_eq!(value(s, "lateness_window_publishes"), "0");
+        assert_eq!(value(s, "lateness_p99 [ms]"), "");
+        // Nothing more lost: OK again.
+        let a = build(&mut d, 2_000_000_000, t);
+        assert_eq!(twin_of(&a).level, OK);
+    }
+
+    #[test]
+    fn the_gate_forwards_periods_and_changes_with_holdoff() {
+        let mut twin = Twin::new(ModelParams::embedded_default()).unwrap();
+        twin.step();
+        let mut g = Gate::new(1.0);
+        let ms = 1_000_000;
+        let t = TimingStats::default();
+        assert!(g.forward(&snapshot(&twin, 0, t), false), "the first");
+        assert!(!g.forward(&snapshot(&twin, ms, t), false));
+        // A command: forwarded once the hold-off has passed.
+        assert!(!g.forward(&snapshot(&twin, 2 * ms, t), true));
+        assert!(!g.forward(&snapshot(&twin, 19 * ms, t), false));
+        assert!(g.forward(&snapshot(&twin, 20 * ms, t), false));
+        assert!(!g.forward(&snapshot(&twin, 500 * ms, t), false));
+        // A loss changes the signature.
+        let lost = TimingStats {
+            dropped: 1,
+            ..t
+        };
+        assert!(g.forward(&snapshot(&twin, 501 * ms, lost), false));
+        assert!(!g.forward(&snapshot(&twin, 502 * ms, lost), false));
+        assert!(g.forward(&snapshot(&twin, 1501 * ms, lost), false), "the period");
     }
 }

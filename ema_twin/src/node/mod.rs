@@ -8,13 +8,16 @@
 //! Threads and tasks:
 //!
 //! * the **model thread** ([`model`]) owns the twin, steps it at `Ts`, paces
-//!   itself against the wall clock ([`timing`]) and sends a [`model::Snapshot`]
-//!   of each published sample through a bounded channel;
+//!   itself against the wall clock ([`timing`], optionally with SCHED_FIFO
+//!   and a CPU of its own: [`sched`]), writes the state topics and `/clock`
+//!   ([`topics`], [`clock`]) and forwards the [`model::Snapshot`]s the
+//!   diagnostics need through a bounded channel;
 //! * the **main thread** runs a single-threaded smol executor with the
-//!   `ros2-client` spinner (parameter services, graph), the publishing task
-//!   ([`topics`], [`diagnostics`], `/clock` per [`clock`]), the command
-//!   subscriptions ([`commands`]) and the services ([`services`]); requests
-//!   reach the model thread through a channel and are answered by it.
+//!   `ros2-client` spinner (parameter services, graph), the diagnostics task
+//!   ([`diagnostics`]), the matched-reader tracking of the state topics, the
+//!   command subscriptions ([`commands`]) and the services ([`services`]);
+//!   requests reach the model thread through a channel and are answered by
+//!   it.
 //!
 //! Start-up refuses bad ROS arguments, names or parameters ([`params`]) with
 //! a message naming them and exit status 2, before any DDS entity exists.
@@ -29,6 +32,7 @@ pub mod diagnostics;
 
 pub mod model;
 pub mod params;
+pub mod sched;
 pub mod services;
 pub mod timing;
 pub mod topics;
@@ -56,8 +60,7 @@ use topics::{Templates, Topics};
 /// The node's name before `__node` remaps.
 pub const NODE_NAME: &str = "ema_twin";
 
-/// Snapshots the model thread may queue ahead of the publishing task
-/// (64 ms at 1 kHz).
+/// Snapshots the model thread may queue ahead of the diagnostics task.
 pub const SNAPSHOT_QUEUE: usize = 64;
 
 /// Why the node did not start or stopped abnormally.
@@ -91,6 +94,20 @@ fn mode_name(mode: TimeMode) -> &'static str {
         TimeMode::Realtime => "realtime",
         TimeMode::Fast => "fast",
         TimeMode::Scaled => "scaled",
+    }
+}
+
+/// Logs the scheduling outcome: one line for what was applied, one for
+/// what was refused (then the node runs with normal scheduling).
+fn log_scheduling(logger: &Logger, outcome: &sched::Outcome) {
+    if !outcome.applied.is_empty() {
+        logger.info(&format!("scheduling: {}", outcome.applied.join(", ")));
+    }
+    if !outcome.refused.is_empty() {
+        logger.warn(&format!(
+            "scheduling refused, running with normal scheduling: {}",
+            outcome.refused.join("; ")
+        ));
     }
 }
 
@@ -156,18 +173,32 @@ pub fn run(args: &[String]) -> Result<(), NodeError> {
 
     // The twin starts now: its time base and pacing start with the thread.
     let time = TimeBase::start(node_params.time_mode);
+    let start = std::time::Instant::now();
     let setup = ModelSetup {
         mode: node_params.time_mode,
         time_scale: node_params.time_scale,
         publish_rate: node_params.publish_rate,
         time,
+        start,
+        spin: std::time::Duration::from_secs_f64(node_params.spin_before_deadline),
+        sched_priority: node_params.sched_priority as i32,
+        cpu: usize::try_from(node_params.cpu_affinity).ok(),
+        diagnostics_period: node_params.diagnostics_period,
     };
     let inputs = [
         RefCell::new(InputStats::new(Input::Flap, twin.flap_cmd())),
         RefCell::new(InputStats::new(Input::Load, twin.load_extra())),
     ];
+    let templates = Templates::new(&node_params.frame_id, &node_params.joint_prefix);
     let (snapshot_tx, snapshot_rx) = smol::channel::bounded(SNAPSHOT_QUEUE);
-    let model = ModelHandle::spawn(twin, setup, snapshot_tx)?;
+    let (model, mut scheduling) = ModelHandle::spawn(
+        twin,
+        setup,
+        topics.state_topics(&templates, time),
+        snapshot_tx,
+    )?;
+    sched::apply_to_dds_threads(setup.sched_priority, setup.cpu, &mut scheduling);
+    log_scheduling(&logger, &scheduling);
     let mode = mode_name(node_params.time_mode);
     let mut diagnostics = Diagnostics::new(
         ros.names().node_name(),
@@ -176,7 +207,6 @@ pub fn run(args: &[String]) -> Result<(), NodeError> {
         node_params.diagnostics_period,
         nc.config.model.sim.ts,
     );
-    let templates = Templates::new(&node_params.frame_id, &node_params.joint_prefix);
     println!(
         "ema_twin: ready as {} on domain {} ({mode}{}, {} Hz, /clock {})",
         ros.names().node_fqn(),
@@ -196,14 +226,8 @@ pub fn run(args: &[String]) -> Result<(), NodeError> {
     let model_stopped = std::cell::Cell::new(false);
     let publishing = async {
         topics
-            .run(
-                snapshot_rx,
-                &templates,
-                time,
-                &mut diagnostics,
-                &inputs,
-                &logger,
-            )
+            .run(snapshot_rx, time, &mut diagnostics, &inputs, &logger)
+            .or(topics.track_readers(&ros))
             .await;
         model_stopped.set(true);
     };

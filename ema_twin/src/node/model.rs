@@ -1,15 +1,20 @@
 //! The model thread: owns the [`Twin`], steps it one control period `Ts` at
-//! a time, paces itself against the wall clock and hands a [`Snapshot`] of
-//! every published sample to the async publishing task.
+//! a time, paces itself against the wall clock, writes the state topics of
+//! every published sample itself ([`super::topics::StateTopics`]) and
+//! forwards the snapshots the diagnostics need to the main thread.
 //!
-//! * DDS never blocks it: in `realtime` and `scaled` mode snapshots go
-//!   through a bounded channel with `try_send`; when the publishing task is
-//!   behind, the snapshot is dropped and counted ([`TimingStats::dropped`]).
-//!   In `fast` mode ("as fast as possible") the channel's back-pressure is
-//!   the pace, so every publish instant is published.
-//! * Pacing: it sleeps until the next publish instant is due (waking at once
-//!   for a request), then computes the samples up to it; when it wakes late
-//!   it catches up without sleeping, and the lateness is counted.
+//! * DDS never blocks it in `realtime` and `scaled` mode: a write a reliable
+//!   reader has no room for fails at once and is counted
+//!   ([`TimingStats::dropped`]). In `fast` mode ("as fast as possible") it
+//!   waits for room, serving requests meanwhile: the readers set the pace,
+//!   so every publish instant is published.
+//! * Pacing: it waits for the next publish instant ([`Pacer::wait_until`]:
+//!   sleep to `due - node.spin_before_deadline`, waking at once for a
+//!   request, then spin), computes the samples up to it and writes them;
+//!   when it wakes late it catches up without sleeping. The lateness of every
+//!   publish (write time − deadline) goes into [`TimingStats`].
+//! * Scheduling: optional SCHED_FIFO priority and CPU affinity
+//!   ([`super::sched`]), applied by the thread itself when it starts.
 //! * Commands, fault injections and resets arrive as [`Request`]s and are
 //!   applied before the next control sample; the reply carries the model's
 //!   answer.
@@ -21,7 +26,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{self, Receiver, RecvTimeoutError, SyncSender, TryRecvError};
 use std::sync::Arc;
 use std::thread::JoinHandle;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use ema_model::fault::{HardoverKind, HardoverRequest};
 use ema_model::mon::{MonitorId, MonitorState};
@@ -32,15 +37,18 @@ use ema_msgs::std_types::TriggerResponse;
 use smol::channel::{Sender, TrySendError};
 
 use super::clock::TimeBase;
-use super::timing::{Pacer, Schedule, TimingStats};
+use super::diagnostics::Gate;
+use super::sched;
+use super::timing::{Pacer, Schedule, TimingStats, Wait};
+use super::topics::{StateTopic, StateTopics, Unwritten};
 use crate::config::TimeMode;
 
 /// Queue of requests to the model thread.
 const REQUEST_QUEUE: usize = 64;
 
-/// How often the model thread, held back by a full snapshot queue in fast
-/// mode, looks for room again while it serves requests.
-const BACKPRESSURE_POLL: std::time::Duration = std::time::Duration::from_micros(200);
+/// How often the model thread, held back by a reader's full send window in
+/// fast mode, looks for room again while it serves requests.
+const BACKPRESSURE_POLL: Duration = Duration::from_micros(200);
 
 /// A reply channel (capacity 1).
 pub type Reply<T> = Sender<T>;
@@ -92,6 +100,39 @@ pub struct ModelSetup {
     pub publish_rate: f64,
     /// Stamps.
     pub time: TimeBase,
+    /// The instant of node time 0 (taken with `time`).
+    pub start: Instant,
+    /// `node.spin_before_deadline`.
+    pub spin: Duration,
+    /// `node.sched_priority` (0: normal scheduling).
+    pub sched_priority: i32,
+    /// `node.cpu_affinity` (`None`: any CPU).
+    pub cpu: Option<usize>,
+    /// `node.diagnostics_period` [s of node time].
+    pub diagnostics_period: f64,
+}
+
+/// Where the model thread writes the state topics: [`StateTopics`] in the
+/// node, a recorder in tests.
+pub trait StateSink: Send + 'static {
+    /// Updates the messages to snapshot `s`.
+    fn fill(&mut self, s: &Snapshot);
+    /// Whether topic `t` is written at all (published, with a reader).
+    fn wanted(&self, t: StateTopic) -> bool;
+    /// Writes topic `t` of the last fill; never waits.
+    fn write(&self, t: StateTopic) -> Result<(), Unwritten>;
+}
+
+impl StateSink for StateTopics {
+    fn fill(&mut self, s: &Snapshot) {
+        StateTopics::fill(self, s)
+    }
+    fn wanted(&self, t: StateTopic) -> bool {
+        StateTopics::wanted(self, t)
+    }
+    fn write(&self, t: StateTopic) -> Result<(), Unwritten> {
+        StateTopics::write(self, t)
+    }
 }
 
 /// The async side's handle on the model thread.
@@ -113,23 +154,36 @@ pub enum Unanswered {
 }
 
 impl ModelHandle {
-    /// Starts the model thread on `twin`; snapshots go to `snapshots`.
-    pub fn spawn(
+    /// Starts the model thread on `twin`: it writes the state topics to
+    /// `sink` and forwards the snapshots the diagnostics need to
+    /// `snapshots`. Returns once the thread has applied its scheduling,
+    /// with the outcome (to log).
+    pub fn spawn<S: StateSink>(
         twin: Twin,
         setup: ModelSetup,
+        sink: S,
         snapshots: Sender<Snapshot>,
-    ) -> std::io::Result<ModelHandle> {
+    ) -> std::io::Result<(ModelHandle, sched::Outcome)> {
         let (requests, rx) = mpsc::sync_channel(REQUEST_QUEUE);
         let stop = Arc::new(AtomicBool::new(false));
-        let model = ModelLoop::new(twin, setup, rx, snapshots, stop.clone());
+        let model = ModelLoop::new(twin, setup, rx, sink, snapshots, stop.clone());
+        let (sched_tx, sched_rx) = mpsc::sync_channel(1);
         let thread = std::thread::Builder::new()
             .name("ema_model".into())
-            .spawn(move || model.run())?;
-        Ok(ModelHandle {
-            requests,
-            stop,
-            thread: Some(thread),
-        })
+            .spawn(move || {
+                let outcome = sched::apply_to_current(setup.sched_priority, setup.cpu);
+                let _ = sched_tx.send(outcome);
+                model.run()
+            })?;
+        let outcome = sched_rx.recv().unwrap_or_default();
+        Ok((
+            ModelHandle {
+                requests,
+                stop,
+                thread: Some(thread),
+            },
+            outcome,
+        ))
     }
 
     /// Sends a request and waits for the model's answer.
@@ -156,7 +210,7 @@ impl ModelHandle {
     }
 }
 
-struct ModelLoop {
+struct ModelLoop<S: StateSink> {
     twin: Twin,
     setup: ModelSetup,
     ts_ns: i64,
@@ -173,18 +227,23 @@ struct ModelLoop {
     stats: TimingStats,
     resets: u32,
     requests: Receiver<Request>,
+    sink: S,
+    gate: Gate,
+    /// A command was handled since the last forwarded snapshot.
+    command_seen: bool,
     snapshots: Sender<Snapshot>,
     stop: Arc<AtomicBool>,
 }
 
-impl ModelLoop {
+impl<S: StateSink> ModelLoop<S> {
     fn new(
         twin: Twin,
         setup: ModelSetup,
         requests: Receiver<Request>,
+        sink: S,
         snapshots: Sender<Snapshot>,
         stop: Arc<AtomicBool>,
-    ) -> ModelLoop {
+    ) -> ModelLoop<S> {
         let ts = twin.params().sim.ts;
         let schedule = Schedule::new(setup.publish_rate, ts);
         let scale = match setup.mode {
@@ -195,7 +254,8 @@ impl ModelLoop {
             ts_ns: (ts * 1e9).round() as i64,
             period_wall_s: schedule.period(ts) / scale,
             schedule,
-            pacer: Pacer::start(setup.mode, setup.time_scale),
+            pacer: Pacer::new(setup.mode, setup.time_scale, setup.start, setup.spin),
+            gate: Gate::new(setup.diagnostics_period),
             setup,
             twin,
             base_ns: 0,
@@ -204,6 +264,8 @@ impl ModelLoop {
             stats: TimingStats::default(),
             resets: 0,
             requests,
+            sink,
+            command_seen: false,
             snapshots,
             stop,
         }
@@ -226,55 +288,93 @@ impl ModelLoop {
                     Err(TryRecvError::Disconnected) => return,
                 }
             }
-            if let Some(due) = self.pacer.due(self.node_ns(self.next_k)) {
-                let now = Instant::now();
-                if now < due {
-                    match self.requests.recv_timeout(due - now) {
-                        Ok(r) => self.handle(r),
-                        Err(RecvTimeoutError::Timeout) => {}
-                        Err(RecvTimeoutError::Disconnected) => return,
+            let due = self.pacer.due(self.node_ns(self.next_k));
+            if let Some(due) = due {
+                if Instant::now() < due {
+                    let requests = &self.requests;
+                    let woke = self.pacer.wait_until(due, |d| match requests.recv_timeout(d) {
+                        Ok(r) => Some(Some(r)),
+                        Err(RecvTimeoutError::Timeout) => None,
+                        Err(RecvTimeoutError::Disconnected) => Some(None),
+                    });
+                    match woke {
+                        Wait::Due => {}
+                        Wait::Interrupted(Some(r)) => {
+                            self.handle(r);
+                            continue; // re-check stop, requests and the clock
+                        }
+                        Wait::Interrupted(None) => return,
                     }
-                    continue; // re-check stop, requests and the clock
                 }
-                let late = now.duration_since(due).as_secs_f64();
-                self.stats.record_lateness(late, self.period_wall_s);
             }
-            let snapshot = self.advance();
-            if self.pacer.paced() {
-                match self.snapshots.try_send(snapshot) {
-                    Ok(()) => self.stats.sent += 1,
-                    Err(TrySendError::Full(_)) => self.stats.dropped += 1,
-                    Err(TrySendError::Closed(_)) => return,
-                }
-            } else if !self.send_with_backpressure(snapshot) {
+            let mut snapshot = self.advance();
+            if !self.publish(&snapshot, due) {
                 return;
+            }
+            snapshot.timing = self.stats;
+            if self.gate.forward(&snapshot, self.command_seen) {
+                self.command_seen = false;
+                // A full queue (the main thread is behind) loses nothing the
+                // next forwarded snapshot does not carry.
+                if let Err(TrySendError::Closed(_)) = self.snapshots.try_send(snapshot) {
+                    return;
+                }
             }
         }
     }
 
-    /// Fast mode: waits for room in the snapshot queue (the publisher sets
-    /// the pace), serving requests meanwhile, so a command, fault or reset
-    /// is never stuck behind a full queue. `false`: stop (receiver gone,
-    /// stop requested or request channel closed).
-    fn send_with_backpressure(&mut self, snapshot: Snapshot) -> bool {
-        let mut pending = snapshot;
-        loop {
-            match self.snapshots.try_send(pending) {
-                Ok(()) => {
-                    self.stats.sent += 1;
-                    return true;
+    /// Writes the state topics of `s`, due at `due` (paced modes): the
+    /// lateness is the time of the `joint_states` write. `false`: stop.
+    fn publish(&mut self, s: &Snapshot, due: Option<Instant>) -> bool {
+        self.sink.fill(s);
+        let mut failed = 0;
+        for t in StateTopic::ALL {
+            if self.sink.wanted(t) {
+                loop {
+                    match self.sink.write(t) {
+                        Ok(()) => break,
+                        Err(Unwritten::Full) if !self.pacer.paced() => {
+                            if !self.wait_for_room() {
+                                return false;
+                            }
+                        }
+                        Err(_) => {
+                            failed += 1;
+                            break;
+                        }
+                    }
                 }
-                Err(TrySendError::Closed(_)) => return false,
-                Err(TrySendError::Full(s)) => pending = s,
             }
-            if self.stop.load(Ordering::Relaxed) {
-                return false;
+            if let (StateTopic::Joints, Some(due)) = (t, due) {
+                let late = Instant::now().saturating_duration_since(due);
+                self.stats
+                    .record_lateness(late.as_secs_f64(), self.period_wall_s);
             }
-            match self.requests.recv_timeout(BACKPRESSURE_POLL) {
-                Ok(r) => self.handle(r),
-                Err(RecvTimeoutError::Timeout) => {}
-                Err(RecvTimeoutError::Disconnected) => return false,
+        }
+        if failed > 0 {
+            self.stats.dropped += 1;
+            self.stats.failed_messages += failed;
+        } else {
+            self.stats.sent += 1;
+        }
+        true
+    }
+
+    /// Fast mode, a reader's window full: serves requests for up to
+    /// [`BACKPRESSURE_POLL`], so a command, fault or reset is never stuck
+    /// behind a slow reader. `false`: stop (requested, or the request
+    /// channel closed).
+    fn wait_for_room(&mut self) -> bool {
+        if self.stop.load(Ordering::Relaxed) || self.snapshots.is_closed() {
+            return false;
+        }
+        match self.requests.recv_timeout(BACKPRESSURE_POLL) {
+            Ok(r) => {
+                self.handle(r);
+                true
             }
+            Err(RecvTimeoutError::Timeout) => true,
+            Err(RecvTimeoutError::Disconnected) => false,
         }
     }
 
@@ -305,9 +405,11 @@ impl ModelLoop {
         // A reply that cannot be delivered (the caller gave up) is dropped.
         match request {
             Request::FlapCmd(v, reply) => {
+                self.command_seen = true;
                 let _ = reply.try_send(self.twin.set_flap_cmd(v).map_err(|e| e.to_string()));
             }
             Request::LoadCmd(v, reply) => {
+                self.command_seen = true;
                 let _ = reply.try_send(self.twin.set_load_extra(v).map_err(|e| e.to_string()));
             }
             Request::InjectFault(req, reply) => {
@@ -395,6 +497,31 @@ pub fn arm_scenario_fault(twin: &mut Twin) -> Result<f64, String> {
 mod tests {
     use super::*;
     use ema_model::ModelParams;
+    use std::sync::Mutex;
+
+    /// Records every `joint_states` write; a full channel is a reader's
+    /// full window.
+    struct Recorder {
+        last: Option<Snapshot>,
+        out: Mutex<mpsc::SyncSender<Snapshot>>,
+    }
+
+    impl StateSink for Recorder {
+        fn fill(&mut self, s: &Snapshot) {
+            self.last = Some(*s);
+        }
+        fn wanted(&self, t: StateTopic) -> bool {
+            t == StateTopic::Joints
+        }
+        fn write(&self, _t: StateTopic) -> Result<(), Unwritten> {
+            let s = self.last.expect("filled before written");
+            match self.out.lock().unwrap().try_send(s) {
+                Ok(()) => Ok(()),
+                Err(mpsc::TrySendError::Full(_)) => Err(Unwritten::Full),
+                Err(mpsc::TrySendError::Disconnected(_)) => Err(Unwritten::Failed("gone".into())),
+            }
+        }
+    }
 
     fn setup(mode: TimeMode) -> ModelSetup {
         ModelSetup {
@@ -402,6 +529,11 @@ mod tests {
             time_scale: 1.0,
             publish_rate: 1000.0,
             time: TimeBase::start(mode),
+            start: Instant::now(),
+            spin: Duration::from_micros(200),
+            sched_priority: 0,
+            cpu: None,
+            diagnostics_period: 1.0,
         }
     }
 
@@ -411,11 +543,23 @@ mod tests {
         Twin::new(p).unwrap()
     }
 
+    fn spawn(mode: TimeMode, depth: usize) -> (ModelHandle, Receiver<Snapshot>, smol::channel::Receiver<Snapshot>) {
+        let (tx, rx) = mpsc::sync_channel(depth);
+        let (diag_tx, diag_rx) = smol::channel::bounded(64);
+        let sink = Recorder {
+            last: None,
+            out: Mutex::new(tx),
+        };
+        let (handle, outcome) = ModelHandle::spawn(twin(0.0), setup(mode), sink, diag_tx).unwrap();
+        assert!(outcome.refused.is_empty(), "{outcome:?}");
+        (handle, rx, diag_rx)
+    }
+
     #[test]
     fn fast_mode_publishes_every_period_and_applies_requests() {
-        let (snap_tx, snap_rx) = smol::channel::bounded(4);
-        let handle = ModelHandle::spawn(twin(0.0), setup(TimeMode::Fast), snap_tx).unwrap();
-        let first: Vec<Snapshot> = (0..3).map(|_| snap_rx.recv_blocking().unwrap()).collect();
+        // A reader with room for 4: the model waits for it (back-pressure).
+        let (handle, snap_rx, diag_rx) = spawn(TimeMode::Fast, 4);
+        let first: Vec<Snapshot> = (0..3).map(|_| snap_rx.recv().unwrap()).collect();
         assert_eq!(
             first.iter().map(|s| s.sample.k).collect::<Vec<_>>(),
             [0, 10, 20]
@@ -443,17 +587,62 @@ mod tests {
         );
         let reset = smol::block_on(handle.call(Request::Reset)).unwrap();
         assert!(reset.success);
-        // Node time runs on across the reset while model time restarts.
+        // Node time runs on across the reset while model time restarts;
+        // no publish instant is skipped.
+        let mut prev = first[2];
         let after = loop {
-            let s = snap_rx.recv_blocking().unwrap();
+            let s = snap_rx.recv().unwrap();
+            if s.resets == 0 {
+                assert_eq!(s.sample.k, prev.sample.k + 10);
+            }
+            assert_eq!(s.node_ns, prev.node_ns + 1_000_000);
+            prev = s;
             if s.resets == 1 {
                 break s;
             }
         };
         assert_eq!(after.sample.k, 0);
-        assert!(after.node_ns > first[2].node_ns);
         assert_eq!(after.sample.cmd, 0.0);
+        // The diagnostics got the first snapshot and the reset, not every one.
+        let forwarded: Vec<Snapshot> = std::iter::from_fn(|| diag_rx.try_recv().ok()).collect();
+        assert_eq!(forwarded[0].sample.k, 0);
+        assert!(forwarded.len() < 10, "{} forwarded", forwarded.len());
         drop(snap_rx);
+        drop(diag_rx);
+        assert!(handle.join());
+    }
+
+    #[test]
+    fn realtime_mode_meets_its_deadlines_and_counts_lateness() {
+        let (handle, snap_rx, _diag_rx) = spawn(TimeMode::Realtime, 1000);
+        let t0 = Instant::now();
+        let got: Vec<Snapshot> = (0..50).map(|_| snap_rx.recv().unwrap()).collect();
+        // 50 publishes at 1 kHz take 49 ms of wall time at least: paced.
+        assert!(t0.elapsed() >= Duration::from_millis(48), "{:?}", t0.elapsed());
+        let ks: Vec<u64> = got.iter().map(|s| s.sample.k).collect();
+        assert_eq!(ks, (0..50).map(|n| 10 * n).collect::<Vec<_>>());
+        // The snapshot handed to the writer carries the stats up to the
+        // previous publish: one lateness per publish.
+        assert_eq!(got[49].timing.lateness.total(), 49);
+        assert_eq!(got[49].timing.dropped, 0);
+        drop(snap_rx);
+        assert!(handle.join());
+    }
+
+    #[test]
+    fn paced_mode_drops_and_counts_what_a_full_reader_refuses() {
+        // A reader with room for 2 that never reads: the model keeps its pace.
+        let (handle, snap_rx, diag_rx) = spawn(TimeMode::Realtime, 2);
+        std::thread::sleep(Duration::from_millis(60));
+        let last = std::iter::from_fn(|| diag_rx.try_recv().ok()).last();
+        let dropped = |s: &Option<Snapshot>| s.map_or(0, |s| s.timing.dropped);
+        // The gate forwards on the change of the drop count (20 ms hold-off).
+        assert!(dropped(&last) > 0, "{last:?}");
+        let s = last.unwrap();
+        assert_eq!(s.timing.sent, 2);
+        assert_eq!(s.timing.failed_messages, s.timing.dropped);
+        drop(snap_rx);
+        drop(diag_rx);
         assert!(handle.join());
     }
 

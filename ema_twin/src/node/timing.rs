@@ -1,5 +1,15 @@
 //! Pacing of the model thread: which samples are published, when (wall
-//! clock) each must be computed, and how late the twin ran.
+//! clock) each is due, how the thread waits for it, and how late the
+//! publishes went out.
+//!
+//! Waiting for a deadline ([`Pacer::wait_until`]): the thread sleeps until
+//! `due - spin` (absolute deadline, so wake-up errors never accumulate) and
+//! spins on the monotonic clock for the last `spin` seconds
+//! (`node.spin_before_deadline`). A sleeping thread pays the wake-up latency
+//! of the scheduler (tens of µs on a busy core with SCHED_FIFO, up to
+//! milliseconds for an idle virtual CPU or under CFS load); the spin hides
+//! the part of it shorter than `spin`, at the cost of `spin × rate` of a
+//! core (20 % at 1 kHz with the default 0.2 ms).
 
 use std::time::{Duration, Instant};
 
@@ -38,19 +48,33 @@ pub struct Pacer {
     start: Instant,
     /// Wall seconds per node second; `None`: as fast as possible.
     wall_per_node: Option<f64>,
+    /// The final stretch spun instead of slept.
+    spin: Duration,
+}
+
+/// How [`Pacer::wait_until`] ended.
+#[derive(Debug, PartialEq, Eq)]
+pub enum Wait<T> {
+    /// The deadline has passed.
+    Due,
+    /// `interrupt` returned this during the sleep.
+    Interrupted(T),
 }
 
 impl Pacer {
-    /// The pacer of `mode` (`scale`: node seconds per wall second), starting now.
-    pub fn start(mode: TimeMode, scale: f64) -> Pacer {
+    /// The pacer of `mode` (`scale`: node seconds per wall second) whose
+    /// node time 0 is `start`; it spins for the last `spin` before each
+    /// deadline.
+    pub fn new(mode: TimeMode, scale: f64, start: Instant, spin: Duration) -> Pacer {
         let wall_per_node = match mode {
             TimeMode::Realtime => Some(1.0),
             TimeMode::Scaled => Some(1.0 / scale),
             TimeMode::Fast => None,
         };
         Pacer {
-            start: Instant::now(),
+            start,
             wall_per_node,
+            spin,
         }
     }
 
@@ -65,25 +89,127 @@ impl Pacer {
         let wall = Duration::from_secs_f64((node_ns.max(0) as f64 * 1e-9 * f).min(1e12));
         Some(self.start + wall)
     }
+
+    /// Waits until `due`: `sleep(timeout)` (which may return early with a
+    /// value, e.g. a request that arrived) until `due - spin`, then spins.
+    /// The spin is not interrupted: what arrives then waits for the next
+    /// iteration (at most `spin`).
+    pub fn wait_until<T>(
+        &self,
+        due: Instant,
+        mut sleep: impl FnMut(Duration) -> Option<T>,
+    ) -> Wait<T> {
+        let wake = due.checked_sub(self.spin).unwrap_or(due);
+        loop {
+            let now = Instant::now();
+            if now >= wake {
+                break;
+            }
+            if let Some(v) = sleep(wake - now) {
+                return Wait::Interrupted(v);
+            }
+        }
+        while Instant::now() < due {
+            std::hint::spin_loop();
+        }
+        Wait::Due
+    }
+}
+
+/// Bins per octave of [`LatenessHistogram`].
+const BINS_PER_OCTAVE: f64 = 4.0;
+/// Bins of [`LatenessHistogram`]: 1 µs · 2^(i/4), up to 2^20 µs ≈ 1 s.
+pub const LATENESS_BINS: usize = 81;
+
+/// Counts of publish lateness in logarithmic bins (4 per octave, ±9 % of
+/// the value): bin 0 holds ≤ 1 µs, bin `i` holds (2^((i−1)/4), 2^(i/4)] µs,
+/// the last bin everything above 1 s. Fixed size, no heap: it travels with
+/// the snapshots. Cumulative; the difference of two gives a window.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LatenessHistogram {
+    counts: [u32; LATENESS_BINS],
+}
+
+impl Default for LatenessHistogram {
+    fn default() -> Self {
+        LatenessHistogram {
+            counts: [0; LATENESS_BINS],
+        }
+    }
+}
+
+impl LatenessHistogram {
+    /// Upper edge of bin `i` [s].
+    fn edge_s(i: usize) -> f64 {
+        1e-6 * (i as f64 / BINS_PER_OCTAVE).exp2()
+    }
+
+    /// Counts one lateness `late_s` [s] (negative counts as 0).
+    pub fn record(&mut self, late_s: f64) {
+        let us = late_s * 1e6;
+        let i = if us <= 1.0 {
+            0
+        } else {
+            ((us.log2() * BINS_PER_OCTAVE).ceil() as usize).min(LATENESS_BINS - 1)
+        };
+        self.counts[i] = self.counts[i].saturating_add(1);
+    }
+
+    /// Publishes counted.
+    pub fn total(&self) -> u64 {
+        self.counts.iter().map(|&c| u64::from(c)).sum()
+    }
+
+    /// The counts since `earlier` (a previous value of the same histogram).
+    pub fn since(&self, earlier: &LatenessHistogram) -> LatenessHistogram {
+        let mut out = *self;
+        for (c, e) in out.counts.iter_mut().zip(earlier.counts) {
+            *c = c.saturating_sub(e);
+        }
+        out
+    }
+
+    /// The `q`-quantile (0..1) [s], as the upper edge of its bin (so an
+    /// upper bound within 19 %); `None` if empty.
+    pub fn quantile(&self, q: f64) -> Option<f64> {
+        let total = self.total();
+        if total == 0 {
+            return None;
+        }
+        let rank = ((q.clamp(0.0, 1.0) * total as f64).ceil() as u64).max(1);
+        let mut seen = 0;
+        for (i, &c) in self.counts.iter().enumerate() {
+            seen += u64::from(c);
+            if seen >= rank {
+                return Some(Self::edge_s(i));
+            }
+        }
+        Some(Self::edge_s(LATENESS_BINS - 1))
+    }
 }
 
 /// How the model thread kept up; travels with every snapshot.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct TimingStats {
-    /// Snapshots handed to the publishing task.
+    /// Snapshots published (every message handed to DDS).
     pub sent: u64,
-    /// Snapshots dropped because the publishing task was behind (paced modes).
+    /// Snapshots of which at least one message could not be handed to DDS
+    /// (a reliable reader's send window was full): publishes lost.
     pub dropped: u64,
-    /// Publishes computed more than one publish period after they were due.
+    /// Messages DDS refused, over all topics.
+    pub failed_messages: u64,
+    /// Publishes that went out more than one publish period after they were due.
     pub late: u64,
     /// Largest lateness seen [s].
     pub max_late_s: f64,
     /// Lateness of the last publish [s] (0 in `fast`).
     pub lag_s: f64,
+    /// Lateness of every publish (paced modes).
+    pub lateness: LatenessHistogram,
 }
 
 impl TimingStats {
-    /// Records that a publish started `late_s` [s] after it was due, with
+    /// Records that a publish went out `late_s` [s] after it was due, with
     /// publish period `period_s` [s of wall time].
     pub fn record_lateness(&mut self, late_s: f64, period_s: f64) {
         self.lag_s = late_s;
@@ -93,6 +219,7 @@ impl TimingStats {
         if late_s > period_s {
             self.late += 1;
         }
+        self.lateness.record(late_s);
     }
 }
 
@@ -119,10 +246,32 @@ mod tests {
 
     #[test]
     fn pacer_scales_node_time() {
-        let p = Pacer::start(TimeMode::Scaled, 2.0);
+        let now = Instant::now();
+        let p = Pacer::new(TimeMode::Scaled, 2.0, now, Duration::ZERO);
         let d = p.due(1_000_000_000).unwrap() - p.due(0).unwrap();
         assert!((d.as_secs_f64() - 0.5).abs() < 1e-9);
-        assert!(Pacer::start(TimeMode::Fast, 1.0).due(5).is_none());
+        assert!(Pacer::new(TimeMode::Fast, 1.0, now, Duration::ZERO)
+            .due(5)
+            .is_none());
+    }
+
+    #[test]
+    fn wait_sleeps_then_spins_to_the_deadline() {
+        let spin = Duration::from_millis(2);
+        let p = Pacer::new(TimeMode::Realtime, 1.0, Instant::now(), spin);
+        let due = Instant::now() + Duration::from_millis(5);
+        let mut slept_until = None;
+        let r: Wait<()> = p.wait_until(due, |d| {
+            std::thread::sleep(d);
+            slept_until = Some(Instant::now());
+            None
+        });
+        assert_eq!(r, Wait::Due);
+        assert!(Instant::now() >= due);
+        // The sleep aimed at due - spin (it may overshoot, never undershoot).
+        assert!(slept_until.unwrap() + spin >= due);
+        let early = p.wait_until(Instant::now() + Duration::from_secs(5), |_| Some(7));
+        assert_eq!(early, Wait::Interrupted(7));
     }
 
     #[test]
@@ -134,5 +283,34 @@ mod tests {
         assert_eq!(t.late, 1);
         assert_eq!(t.max_late_s, 0.003);
         assert_eq!(t.lag_s, 0.0001);
+        assert_eq!(t.lateness.total(), 3);
+    }
+
+    #[test]
+    fn histogram_quantiles_bound_the_values() {
+        let mut h = LatenessHistogram::default();
+        assert_eq!(h.quantile(0.5), None);
+        // 990 publishes at 10 µs, 10 at 3 ms.
+        for _ in 0..990 {
+            h.record(10e-6);
+        }
+        let before = h;
+        for _ in 0..10 {
+            h.record(3e-3);
+        }
+        let p50 = h.quantile(0.5).unwrap();
+        assert!((10e-6..10e-6 * 1.19).contains(&p50), "{p50}");
+        let p99 = h.quantile(0.99).unwrap();
+        assert!((10e-6..10e-6 * 1.19).contains(&p99), "{p99}");
+        let p999 = h.quantile(0.999).unwrap();
+        assert!((3e-3..3e-3 * 1.19).contains(&p999), "{p999}");
+        let window = h.since(&before);
+        assert_eq!(window.total(), 10);
+        assert!(window.quantile(0.5).unwrap() >= 3e-3);
+        let mut edge = LatenessHistogram::default();
+        edge.record(-1.0);
+        edge.record(50.0);
+        assert_eq!(edge.quantile(0.0), Some(1e-6));
+        assert!(edge.quantile(1.0).unwrap() > 1.0);
     }
 }

@@ -11,18 +11,43 @@
 //! | `diagnostics` | `diagnostic_msgs/DiagnosticArray` | see [`super::diagnostics`] |
 //! | `/clock` | `rosgraph_msgs/Clock` | node time, with every snapshot, only on sim time (reliable keep-last 10: matches best-effort and reliable readers) |
 //!
-//! One snapshot of the model thread gives one message on each state topic
-//! (and `/clock` first), so they share the stamp; `async_publish` never
-//! blocks the model thread.
+//! The state topics and `/clock` are written by the model thread itself
+//! ([`StateTopics`]), right after it computed the sample, so a sample is
+//! stamped, computed and handed to DDS within microseconds of its deadline;
+//! one snapshot gives one message on each (`/clock` first), all with the
+//! same stamp. The diagnostics are built and published by the main thread
+//! ([`Topics::run`]) from the snapshots the model thread forwards.
+//!
+//! Publish path without allocation: each message is a buffer built once
+//! ([`StateMessages`]) and updated in place (numbers, the stamp, and
+//! `first_monitor` within its reserved capacity); `publish` gets a clone of
+//! its `Arc` ([`Reused`]), which DDS serialises and drops before `write`
+//! returns, so the buffer is ours again for the next sample. The
+//! `no_allocation_when_filling` test counts it. (RustDDS itself allocates
+//! the serialised payload and its cache entry per write.)
+//!
+//! A topic without a matched reader is not written: its writer is volatile,
+//! so nobody could ever receive those samples, and each write would cost a
+//! serialisation and a wake-up of the DDS event loop. The main thread
+//! refreshes the matched flags every [`MATCH_REFRESH`].
+//!
+//! Writes never wait in `realtime` / `scaled` mode (QoS `when_full: Fail`):
+//! a message a reliable reader has no room for is dropped and counted. In
+//! `fast` mode the model thread waits for room instead (the readers set the
+//! pace), serving requests meanwhile.
 
 use std::cell::RefCell;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 use std::time::Duration;
 
+use ema_model::mon::MonitorId;
 use ema_msgs::msg::{MonitorFlags, MotorCurrents};
-use ema_msgs::std_types::{Clock, DiagnosticArray, Header, JointState, Temperature};
+use ema_msgs::std_types::{Clock, DiagnosticArray, Header, JointState, Temperature, Time};
 use ema_ros::monitoring::{self, FaultFlags};
-use ema_ros::ros2_client::Publisher;
+use ema_ros::ros2_client::{Publisher, WriteError};
 use ema_ros::{qos, RosError, RosNode};
+use serde::{Serialize, Serializer};
 use smol::channel::Receiver;
 
 use super::clock::TimeBase;
@@ -31,14 +56,194 @@ use super::diagnostics::Diagnostics;
 use super::model::Snapshot;
 use ema_ros::log::{Logger, Throttle};
 
-/// The publishers.
+/// How often the main thread refreshes the matched-reader flags.
+pub const MATCH_REFRESH: Duration = Duration::from_millis(10);
+
+/// A message buffer shared with DDS for the duration of one write (see the
+/// module doc); serialises as the message itself.
+#[derive(Debug)]
+pub struct Reused<T>(Arc<T>);
+
+impl<T: Serialize> Serialize for Reused<T> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        (*self.0).serialize(s)
+    }
+}
+
+/// The state topics, in publish order.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StateTopic {
+    /// `/clock` (sim time only).
+    Clock = 0,
+    /// `joint_states`.
+    Joints = 1,
+    /// `ema/currents`.
+    Currents = 2,
+    /// `ema/stator_temperature`.
+    Temperature = 3,
+    /// `ema/monitor_flags`.
+    Flags = 4,
+}
+
+impl StateTopic {
+    /// All, in publish order.
+    pub const ALL: [StateTopic; 5] = [
+        StateTopic::Clock,
+        StateTopic::Joints,
+        StateTopic::Currents,
+        StateTopic::Temperature,
+        StateTopic::Flags,
+    ];
+}
+
+/// Why a state message was not written.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Unwritten {
+    /// A reliable reader's send window is full (retry later, or drop).
+    Full,
+    /// Any other write error (its text).
+    Failed(String),
+}
+
+/// The publishers of the state topics, shared by the model thread (writes)
+/// and the main thread (matched flags).
+pub struct StatePublishers {
+    clock: Option<Publisher<Reused<Clock>>>,
+    joints: Publisher<Reused<JointState>>,
+    currents: Publisher<Reused<MotorCurrents>>,
+    temperature: Publisher<Reused<Temperature>>,
+    flags: Publisher<Reused<MonitorFlags>>,
+    matched: [AtomicBool; 5],
+}
+
+impl StatePublishers {
+    /// Whether `t` has a matched reader (as of the last refresh).
+    pub fn matched(&self, t: StateTopic) -> bool {
+        self.matched[t as usize].load(Ordering::Relaxed)
+    }
+
+    /// Refreshes the matched flags from `ros`'s graph.
+    fn refresh(&self, ros: &RosNode) {
+        let node = ros.node();
+        let counts = [
+            self.clock
+                .as_ref()
+                .map_or(0, |p| p.get_subscription_count(node)),
+            self.joints.get_subscription_count(node),
+            self.currents.get_subscription_count(node),
+            self.temperature.get_subscription_count(node),
+            self.flags.get_subscription_count(node),
+        ];
+        for (flag, n) in self.matched.iter().zip(counts) {
+            flag.store(n > 0, Ordering::Relaxed);
+        }
+    }
+}
+
+/// One reusable buffer per state topic (see the module doc).
+#[derive(Debug)]
+pub struct StateMessages {
+    clock: Arc<Clock>,
+    joints: Arc<JointState>,
+    currents: Arc<MotorCurrents>,
+    temperature: Arc<Temperature>,
+    flags: Arc<MonitorFlags>,
+}
+
+/// Longest monitor name (capacity reserved for `first_monitor`).
+const NAME_CAPACITY: usize = 32;
+
+/// The buffer of an `Arc` that no write holds any more (a clone if one
+/// still did, which the writes never do).
+fn own<T: Clone>(a: &mut Arc<T>) -> &mut T {
+    Arc::make_mut(a)
+}
+
+impl StateMessages {
+    /// The buffers for `templates`, filled from `first`.
+    pub fn new(templates: &Templates, first: &Snapshot, time: &TimeBase) -> StateMessages {
+        let stamp = time.stamp(first.node_ns);
+        let header = Header {
+            stamp: stamp.clone(),
+            frame_id: templates.frame_id.clone(),
+        };
+        let mut flags = monitor_flags(first, header.clone(), time);
+        flags.first_monitor.reserve(NAME_CAPACITY);
+        StateMessages {
+            clock: Arc::new(Clock { clock: stamp }),
+            joints: Arc::new(joint_state(first, header.clone(), templates)),
+            currents: Arc::new(currents(first, header.clone())),
+            temperature: Arc::new(temperature(first, header)),
+            flags: Arc::new(flags),
+        }
+    }
+
+    /// Updates every buffer to snapshot `s` in place: no allocation (the
+    /// vectors keep their lengths, `first_monitor` its capacity).
+    pub fn fill(&mut self, s: &Snapshot, time: &TimeBase) {
+        let stamp = time.stamp(s.node_ns);
+        own(&mut self.clock).clock = stamp.clone();
+        fill_joint_state(own(&mut self.joints), s, &stamp);
+        fill_currents(own(&mut self.currents), s, &stamp);
+        fill_temperature(own(&mut self.temperature), s, &stamp);
+        fill_monitor_flags(own(&mut self.flags), s, &stamp, time);
+    }
+}
+
+/// What the model thread writes with: the shared publishers and the buffers.
+pub struct StateTopics {
+    publishers: Arc<StatePublishers>,
+    messages: Option<StateMessages>,
+    templates: Templates,
+    time: TimeBase,
+}
+
+fn write<T: Serialize>(p: &Publisher<Reused<T>>, m: &Arc<T>) -> Result<(), Unwritten> {
+    match p.publish(Reused(Arc::clone(m))) {
+        Ok(()) => Ok(()),
+        Err(WriteError::WouldBlock { .. }) => Err(Unwritten::Full),
+        Err(e) => Err(Unwritten::Failed(e.to_string())),
+    }
+}
+
+impl StateTopics {
+    /// Fills the buffers from snapshot `s` (the first call builds them).
+    pub fn fill(&mut self, s: &Snapshot) {
+        match &mut self.messages {
+            Some(m) => m.fill(s, &self.time),
+            None => self.messages = Some(StateMessages::new(&self.templates, s, &self.time)),
+        }
+    }
+
+    /// Whether `t` is published and has a reader.
+    pub fn wanted(&self, t: StateTopic) -> bool {
+        (t != StateTopic::Clock || self.publishers.clock.is_some()) && self.publishers.matched(t)
+    }
+
+    /// Writes topic `t` of the last [`Self::fill`]; never waits.
+    pub fn write(&self, t: StateTopic) -> Result<(), Unwritten> {
+        let (p, m) = (&*self.publishers, self.messages.as_ref());
+        let Some(m) = m else {
+            return Err(Unwritten::Failed("no sample yet".to_owned()));
+        };
+        match t {
+            StateTopic::Clock => match &p.clock {
+                Some(c) => write(c, &m.clock),
+                None => Ok(()),
+            },
+            StateTopic::Joints => write(&p.joints, &m.joints),
+            StateTopic::Currents => write(&p.currents, &m.currents),
+            StateTopic::Temperature => write(&p.temperature, &m.temperature),
+            StateTopic::Flags => write(&p.flags, &m.flags),
+        }
+    }
+}
+
+/// The main thread's side: the diagnostics publisher and the state
+/// publishers' matched flags.
 pub struct Topics {
-    joints: Publisher<JointState>,
-    currents: Publisher<MotorCurrents>,
-    temperature: Publisher<Temperature>,
-    flags: Publisher<MonitorFlags>,
+    state: Arc<StatePublishers>,
     diagnostics: Publisher<DiagnosticArray>,
-    clock: Option<Publisher<Clock>>,
 }
 
 /// Per-message constants, built once.
@@ -67,144 +272,128 @@ impl Topics {
     /// Creates the publishers (`/clock` only if `time.publishes_clock()`).
     pub fn new(ros: &mut RosNode, time: &TimeBase) -> Result<Topics, RosError> {
         let q = qos::reliable(qos::DEFAULT_DEPTH);
+        let state = qos::reliable_no_wait(qos::DEFAULT_DEPTH);
         Ok(Topics {
-            joints: ros.publisher("joint_states", &q)?,
-            currents: ros.publisher("ema/currents", &q)?,
-            temperature: ros.publisher("ema/stator_temperature", &q)?,
-            flags: ros.publisher("ema/monitor_flags", &q)?,
+            state: Arc::new(StatePublishers {
+                clock: if time.publishes_clock() {
+                    Some(ros.publisher_as::<Clock, _>("/clock", &state)?)
+                } else {
+                    None
+                },
+                joints: ros.publisher_as::<JointState, _>("joint_states", &state)?,
+                currents: ros.publisher_as::<MotorCurrents, _>("ema/currents", &state)?,
+                temperature: ros
+                    .publisher_as::<Temperature, _>("ema/stator_temperature", &state)?,
+                flags: ros.publisher_as::<MonitorFlags, _>("ema/monitor_flags", &state)?,
+                matched: Default::default(),
+            }),
             diagnostics: ros.publisher("diagnostics", &q)?,
-            clock: if time.publishes_clock() {
-                Some(ros.publisher("/clock", &q)?)
-            } else {
-                None
-            },
         })
     }
 
-    /// Publishes every snapshot until the model thread stops.
+    /// The model thread's writer.
+    pub fn state_topics(&self, templates: &Templates, time: TimeBase) -> StateTopics {
+        StateTopics {
+            publishers: Arc::clone(&self.state),
+            messages: None,
+            templates: templates.clone(),
+            time,
+        }
+    }
+
+    /// Refreshes the matched flags every [`MATCH_REFRESH`], forever.
+    pub async fn track_readers(&self, ros: &RosNode) {
+        loop {
+            self.state.refresh(ros);
+            smol::Timer::after(MATCH_REFRESH).await;
+        }
+    }
+
+    /// Publishes the diagnostics of the snapshots the model thread forwards,
+    /// and logs lost publishes, until the model thread stops.
     pub async fn run(
         &self,
         snapshots: Receiver<Snapshot>,
-        templates: &Templates,
         time: TimeBase,
         diagnostics: &mut Diagnostics,
         inputs: &[RefCell<InputStats>; 2],
         logger: &Logger,
     ) {
         let mut failures = Throttle::new(Duration::from_secs(10));
-        let mut behind = Throttle::new(Duration::from_secs(10));
-        let mut reported_dropped = 0;
+        let mut reported = 0;
         while let Ok(s) = snapshots.recv().await {
-            let stamp = time.stamp(s.node_ns);
-            let mut failed: Option<String> = None;
-            let mut note = |r: Result<(), String>| {
-                if let Err(e) = r {
-                    failed.get_or_insert(e);
-                }
-            };
-            if let Some(clock) = &self.clock {
-                note(
-                    publish(
-                        clock,
-                        Clock {
-                            clock: stamp.clone(),
-                        },
-                        "/clock",
-                    )
-                    .await,
-                );
-            }
-            let header = Header {
-                stamp: stamp.clone(),
-                frame_id: templates.frame_id.clone(),
-            };
-            note(
-                publish(
-                    &self.joints,
-                    joint_state(&s, header.clone(), templates),
-                    "joint_states",
-                )
-                .await,
-            );
-            note(publish(&self.currents, currents(&s, header.clone()), "ema/currents").await);
-            note(
-                publish(
-                    &self.temperature,
-                    temperature(&s, header.clone()),
-                    "ema/stator_temperature",
-                )
-                .await,
-            );
-            note(
-                publish(
-                    &self.flags,
-                    monitor_flags(&s, header, &time),
-                    "ema/monitor_flags",
-                )
-                .await,
-            );
             if diagnostics.due(&s, inputs) {
-                let array = diagnostics.build(&s, inputs, stamp, |ns| time.stamp(ns));
-                note(publish(&self.diagnostics, array, "diagnostics").await);
+                let array = diagnostics.build(&s, inputs, time.stamp(s.node_ns), |ns| time.stamp(ns));
+                if let Err(e) = self.diagnostics.async_publish(array).await {
+                    if let Some(n) = failures.allow() {
+                        logger.warn(&format!(
+                            "publish on diagnostics failed: {e} ({n} more not logged)"
+                        ));
+                    }
+                }
             }
-            if let Some(e) = failed {
+            let t = &s.timing;
+            if t.dropped > reported {
                 if let Some(n) = failures.allow() {
                     logger.warn(&format!(
-                        "publish failed: {e} ({n} more failed publishes not logged)"
+                        "{} state publishes dropped so far ({} messages: a reliable reader's \
+                         window was full); the model keeps its pace ({n} warnings suppressed)",
+                        t.dropped, t.failed_messages
                     ));
-                }
-            }
-            if s.timing.dropped > reported_dropped {
-                if let Some(n) = behind.allow() {
-                    logger.warn(&format!(
-                        "publishing is behind the model: {} snapshots dropped so far ({n} warnings \
-                         suppressed); the model keeps its pace",
-                        s.timing.dropped
-                    ));
-                    reported_dropped = s.timing.dropped;
+                    reported = t.dropped;
                 }
             }
         }
     }
 }
 
-async fn publish<M: serde::Serialize>(p: &Publisher<M>, m: M, topic: &str) -> Result<(), String> {
-    p.async_publish(m)
-        .await
-        .map_err(|e| format!("{topic}: {e}"))
-}
-
 /// `joint_states` of snapshot `s`.
 pub fn joint_state(s: &Snapshot, header: Header, t: &Templates) -> JointState {
-    let x = &s.sample;
-    let m = &x.sensors;
-    JointState {
+    let mut m = JointState {
         header,
         name: t.joint_names.clone(),
-        position: vec![m.theta_m_com, m.theta_o_com],
-        velocity: vec![m.omega_m_com, m.omega_o_com],
-        effort: vec![x.t_m, x.t_shaft],
-    }
+        ..Default::default()
+    };
+    let stamp = m.header.stamp.clone();
+    fill_joint_state(&mut m, s, &stamp);
+    m
+}
+
+/// Sets `v` to `values`, in place when the length matches.
+fn set2(v: &mut Vec<f64>, values: [f64; 2]) {
+    v.clear();
+    v.extend_from_slice(&values);
+}
+
+fn fill_joint_state(m: &mut JointState, s: &Snapshot, stamp: &Time) {
+    let x = &s.sample;
+    let q = &x.sensors;
+    m.header.stamp = stamp.clone();
+    set2(&mut m.position, [q.theta_m_com, q.theta_o_com]);
+    set2(&mut m.velocity, [q.omega_m_com, q.omega_o_com]);
+    set2(&mut m.effort, [x.t_m, x.t_shaft]);
 }
 
 /// `ema/currents` of snapshot `s`.
 pub fn currents(s: &Snapshot, header: Header) -> MotorCurrents {
+    let mut m = MotorCurrents {
+        header,
+        ..Default::default()
+    };
+    let stamp = m.header.stamp.clone();
+    fill_currents(&mut m, s, &stamp);
+    m
+}
+
+fn fill_currents(m: &mut MotorCurrents, s: &Snapshot, stamp: &Time) {
     let x = &s.sample;
     let [ia, ib, ic] = x.sensors.i_abc;
-    MotorCurrents {
-        header,
-        ia,
-        ib,
-        ic,
-        id: x.com.id,
-        iq: x.com.iq,
-        id_ref: x.com.id_ref,
-        iq_ref: x.com.iq_ref,
-        vd: x.vd,
-        vq: x.vq,
-        inverter_enabled: x.inverter_enabled,
-        damper_active: x.damper_active,
-    }
+    m.header.stamp = stamp.clone();
+    (m.ia, m.ib, m.ic) = (ia, ib, ic);
+    (m.id, m.iq, m.id_ref, m.iq_ref) = (x.com.id, x.com.iq, x.com.id_ref, x.com.iq_ref);
+    (m.vd, m.vq) = (x.vd, x.vq);
+    m.inverter_enabled = x.inverter_enabled;
+    m.damper_active = x.damper_active;
 }
 
 /// `ema/stator_temperature` of snapshot `s`.
@@ -216,11 +405,14 @@ pub fn temperature(s: &Snapshot, header: Header) -> Temperature {
     }
 }
 
-/// `ema/monitor_flags` of snapshot `s` (built by
-/// [`ema_ros::monitoring::monitor_flags`], as `ema_monitor` builds its own).
-pub fn monitor_flags(s: &Snapshot, header: Header, time: &TimeBase) -> MonitorFlags {
+fn fill_temperature(m: &mut Temperature, s: &Snapshot, stamp: &Time) {
+    m.header.stamp = stamp.clone();
+    m.temperature = s.sample.sensors.temp_com;
+}
+
+fn fault_flags(s: &Snapshot, time: &TimeBase) -> FaultFlags {
     let x = &s.sample;
-    let fault = FaultFlags {
+    FaultFlags {
         fault_detected: x.fault_detected,
         first_monitor: s.first,
         fault_detected_stamp: s.fault_detected_ns.map(|ns| time.stamp(ns)),
@@ -228,6 +420,140 @@ pub fn monitor_flags(s: &Snapshot, header: Header, time: &TimeBase) -> MonitorFl
         damper_active: x.damper_active,
         brake_commanded: x.brake_commanded,
         brake_engaged: x.brake_engaged,
-    };
-    monitoring::monitor_flags(header, "mon_lane", &s.monitors, &fault)
+    }
+}
+
+/// `ema/monitor_flags` of snapshot `s` (built by
+/// [`ema_ros::monitoring::monitor_flags`], as `ema_monitor` builds its own).
+pub fn monitor_flags(s: &Snapshot, header: Header, time: &TimeBase) -> MonitorFlags {
+    monitoring::monitor_flags(header, "mon_lane", &s.monitors, &fault_flags(s, time))
+}
+
+/// [`monitor_flags`] in place: the monitors' names and order never change,
+/// so only their values are copied; `first_monitor` is rewritten within its
+/// capacity.
+fn fill_monitor_flags(m: &mut MonitorFlags, s: &Snapshot, stamp: &Time, time: &TimeBase) {
+    if m.monitors.len() != s.monitors.len() {
+        *m = monitor_flags(s, Header { stamp: stamp.clone(), frame_id: std::mem::take(&mut m.header.frame_id) }, time);
+        return;
+    }
+    let f = fault_flags(s, time);
+    m.header.stamp = stamp.clone();
+    for (dst, src) in m.monitors.iter_mut().zip(&s.monitors) {
+        (dst.value, dst.limit, dst.symptom) = (src.value, src.limit, src.symptom);
+        (dst.counter, dst.counter_limit) = (src.counter, src.counter_limit);
+        (dst.confirmed, dst.stale) = (src.confirmed, src.stale);
+    }
+    m.fault_detected = f.fault_detected;
+    m.first_monitor.clear();
+    m.first_monitor
+        .push_str(f.first_monitor.map(MonitorId::name).unwrap_or_default());
+    m.fault_detected_stamp = f.fault_detected_stamp.unwrap_or_default();
+    m.inverter_enabled = f.inverter_enabled;
+    m.damper_active = f.damper_active;
+    m.brake_commanded = f.brake_commanded;
+    m.brake_engaged = f.brake_engaged;
+}
+
+#[cfg(test)]
+#[allow(unsafe_code)]
+mod tests {
+    use super::*;
+    use crate::config::TimeMode;
+    use ema_model::{ModelParams, Twin};
+    use std::alloc::{GlobalAlloc, Layout, System};
+    use std::cell::Cell;
+
+    thread_local! {
+        /// Allocations made by this thread (a const-initialised `Cell`: no
+        /// destructor, so it is usable from the allocator at any time).
+        static ALLOCATIONS: Cell<u64> = const { Cell::new(0) };
+    }
+
+    /// The system allocator, counting each thread's allocations.
+    struct Counting;
+
+    // SAFETY: every call is forwarded unchanged to `System`, which upholds
+    // the `GlobalAlloc` contract; the count has no effect on the memory.
+    unsafe impl GlobalAlloc for Counting {
+        unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+            let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+            // SAFETY: forwarded with the caller's layout.
+            unsafe { System.alloc(layout) }
+        }
+        unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+            // SAFETY: `ptr` came from `System.alloc` with this layout.
+            unsafe { System.dealloc(ptr, layout) }
+        }
+        unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+            let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+            // SAFETY: forwarded unchanged.
+            unsafe { System.realloc(ptr, layout, new_size) }
+        }
+    }
+
+    #[global_allocator]
+    static COUNTING: Counting = Counting;
+
+    fn allocations() -> u64 {
+        ALLOCATIONS.with(Cell::get)
+    }
+
+    fn snapshot(twin: &Twin, node_ns: i64) -> Snapshot {
+        Snapshot {
+            node_ns,
+            sample: *twin.sample(),
+            monitors: *twin.monitors().states(),
+            first: None,
+            fault_detected_ns: None,
+            fault_ns: None,
+            load_extra: 0.0,
+            timing: Default::default(),
+            resets: 0,
+        }
+    }
+
+    #[test]
+    fn no_allocation_when_filling() {
+        let mut twin = Twin::new(ModelParams::embedded_default()).unwrap();
+        twin.step();
+        let time = TimeBase::start(TimeMode::Realtime);
+        let templates = Templates::new("flap", "left_");
+        let mut m = StateMessages::new(&templates, &snapshot(&twin, 0), &time);
+        for _ in 0..10 {
+            twin.step();
+        }
+        // Everything that changes from sample to sample, the longest monitor
+        // name included.
+        let mut s = snapshot(&twin, 1_000_000);
+        s.first = Some(MonitorId::MechanicalConsistency);
+        s.fault_detected_ns = Some(900_000);
+        let before = allocations();
+        m.fill(&s, &time);
+        // What a write does with the buffer: an `Arc` clone, dropped by DDS.
+        let lent = Reused(Arc::clone(&m.joints));
+        drop(lent);
+        m.fill(&s, &time);
+        assert_eq!(allocations() - before, 0, "allocations on the publish path");
+        // And it is the message the allocating builders make.
+        let stamp = time.stamp(s.node_ns);
+        let header = Header {
+            stamp,
+            frame_id: "flap".into(),
+        };
+        assert_eq!(*m.joints, joint_state(&s, header.clone(), &templates));
+        assert_eq!(*m.currents, currents(&s, header.clone()));
+        assert_eq!(*m.temperature, temperature(&s, header.clone()));
+        assert_eq!(*m.flags, monitor_flags(&s, header, &time));
+        assert_eq!(m.flags.first_monitor, "mechanical_consistency");
+        assert_eq!(m.joints.name, ["left_ema_motor", "left_ema_output"]);
+    }
+
+    #[test]
+    fn the_counter_counts() {
+        let before = allocations();
+        let v: Vec<u8> = Vec::with_capacity(16);
+        drop(v);
+        assert_eq!(allocations() - before, 1);
+    }
 }
