@@ -587,20 +587,20 @@ mod tests {
         );
         let reset = smol::block_on(handle.call(Request::Reset)).unwrap();
         assert!(reset.success);
-        // Node time runs on across the reset while model time restarts;
-        // no publish instant is skipped.
+        // No publish instant is skipped; node time runs on across the reset
+        // (the new run's t = 0 is the sample after the last one computed)
+        // while model time restarts.
         let mut prev = first[2];
         let after = loop {
             let s = snap_rx.recv().unwrap();
-            if s.resets == 0 {
-                assert_eq!(s.sample.k, prev.sample.k + 10);
-            }
-            assert_eq!(s.node_ns, prev.node_ns + 1_000_000);
-            prev = s;
             if s.resets == 1 {
                 break s;
             }
+            assert_eq!(s.sample.k, prev.sample.k + 10);
+            assert_eq!(s.node_ns, prev.node_ns + 1_000_000);
+            prev = s;
         };
+        assert_eq!(after.node_ns, prev.node_ns + 100_000);
         assert_eq!(after.sample.k, 0);
         assert_eq!(after.sample.cmd, 0.0);
         // The diagnostics got the first snapshot and the reset, not every one.
