@@ -127,7 +127,8 @@ impl NodeParams {
                 "must be >= 0.01 s",
             ));
         }
-        if !(self.spin_before_deadline.is_finite() && (0.0..=0.005).contains(&self.spin_before_deadline))
+        if !(self.spin_before_deadline.is_finite()
+            && (0.0..=0.005).contains(&self.spin_before_deadline))
         {
             return Err(bad(
                 "node.spin_before_deadline",
@@ -267,8 +268,14 @@ mod tests {
             load(None, &[split_override(o).unwrap()]).unwrap();
         }
         for (o, key) in [
-            ("node.spin_before_deadline=0.01", "node.spin_before_deadline"),
-            ("node.spin_before_deadline=-0.001", "node.spin_before_deadline"),
+            (
+                "node.spin_before_deadline=0.01",
+                "node.spin_before_deadline",
+            ),
+            (
+                "node.spin_before_deadline=-0.001",
+                "node.spin_before_deadline",
+            ),
             ("node.sched_priority=100", "node.sched_priority"),
             ("node.sched_priority=-1", "node.sched_priority"),
             ("node.cpu_affinity=-2", "node.cpu_affinity"),

@@ -397,7 +397,8 @@ mod tests {
         let s = twin_of(&a);
         assert_eq!(s.level, WARN);
         assert!(
-            s.message.contains("3 publishes lost since the last report (5 messages; 3 in total)"),
+            s.message
+                .contains("3 publishes lost since the last report (5 messages; 3 in total)"),
             "{}",
             s.message
         );
@@ -423,12 +424,12 @@ mod tests {
         assert!(g.forward(&snapshot(&twin, 20 * ms, t), false));
         assert!(!g.forward(&snapshot(&twin, 500 * ms, t), false));
         // A loss changes the signature.
-        let lost = TimingStats {
-            dropped: 1,
-            ..t
-        };
+        let lost = TimingStats { dropped: 1, ..t };
         assert!(g.forward(&snapshot(&twin, 501 * ms, lost), false));
         assert!(!g.forward(&snapshot(&twin, 502 * ms, lost), false));
-        assert!(g.forward(&snapshot(&twin, 1501 * ms, lost), false), "the period");
+        assert!(
+            g.forward(&snapshot(&twin, 1501 * ms, lost), false),
+            "the period"
+        );
     }
 }

@@ -292,11 +292,13 @@ impl<S: StateSink> ModelLoop<S> {
             if let Some(due) = due {
                 if Instant::now() < due {
                     let requests = &self.requests;
-                    let woke = self.pacer.wait_until(due, |d| match requests.recv_timeout(d) {
-                        Ok(r) => Some(Some(r)),
-                        Err(RecvTimeoutError::Timeout) => None,
-                        Err(RecvTimeoutError::Disconnected) => Some(None),
-                    });
+                    let woke = self
+                        .pacer
+                        .wait_until(due, |d| match requests.recv_timeout(d) {
+                            Ok(r) => Some(Some(r)),
+                            Err(RecvTimeoutError::Timeout) => None,
+                            Err(RecvTimeoutError::Disconnected) => Some(None),
+                        });
                     match woke {
                         Wait::Due => {}
                         Wait::Interrupted(Some(r)) => {
@@ -543,7 +545,14 @@ mod tests {
         Twin::new(p).unwrap()
     }
 
-    fn spawn(mode: TimeMode, depth: usize) -> (ModelHandle, Receiver<Snapshot>, smol::channel::Receiver<Snapshot>) {
+    fn spawn(
+        mode: TimeMode,
+        depth: usize,
+    ) -> (
+        ModelHandle,
+        Receiver<Snapshot>,
+        smol::channel::Receiver<Snapshot>,
+    ) {
         let (tx, rx) = mpsc::sync_channel(depth);
         let (diag_tx, diag_rx) = smol::channel::bounded(64);
         let sink = Recorder {
@@ -618,7 +627,11 @@ mod tests {
         let t0 = Instant::now();
         let got: Vec<Snapshot> = (0..50).map(|_| snap_rx.recv().unwrap()).collect();
         // 50 publishes at 1 kHz take 49 ms of wall time at least: paced.
-        assert!(t0.elapsed() >= Duration::from_millis(48), "{:?}", t0.elapsed());
+        assert!(
+            t0.elapsed() >= Duration::from_millis(48),
+            "{:?}",
+            t0.elapsed()
+        );
         let ks: Vec<u64> = got.iter().map(|s| s.sample.k).collect();
         assert_eq!(ks, (0..50).map(|n| 10 * n).collect::<Vec<_>>());
         // The snapshot handed to the writer carries the stats up to the

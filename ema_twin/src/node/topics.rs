@@ -323,7 +323,8 @@ impl Topics {
         let mut reported = 0;
         while let Ok(s) = snapshots.recv().await {
             if diagnostics.due(&s, inputs) {
-                let array = diagnostics.build(&s, inputs, time.stamp(s.node_ns), |ns| time.stamp(ns));
+                let array =
+                    diagnostics.build(&s, inputs, time.stamp(s.node_ns), |ns| time.stamp(ns));
                 if let Err(e) = self.diagnostics.async_publish(array).await {
                     if let Some(n) = failures.allow() {
                         logger.warn(&format!(
@@ -434,7 +435,14 @@ pub fn monitor_flags(s: &Snapshot, header: Header, time: &TimeBase) -> MonitorFl
 /// capacity.
 fn fill_monitor_flags(m: &mut MonitorFlags, s: &Snapshot, stamp: &Time, time: &TimeBase) {
     if m.monitors.len() != s.monitors.len() {
-        *m = monitor_flags(s, Header { stamp: stamp.clone(), frame_id: std::mem::take(&mut m.header.frame_id) }, time);
+        *m = monitor_flags(
+            s,
+            Header {
+                stamp: stamp.clone(),
+                frame_id: std::mem::take(&mut m.header.frame_id),
+            },
+            time,
+        );
         return;
     }
     let f = fault_flags(s, time);
