@@ -623,12 +623,13 @@ mod tests {
 
     #[test]
     fn realtime_mode_meets_its_deadlines_and_counts_lateness() {
-        let (handle, snap_rx, _diag_rx) = spawn(TimeMode::Realtime, 1000);
+        // Before the pacer's start (taken in `setup`): publish n is due at
+        // start + n ms, so the 50th cannot come before t0 + 49 ms.
         let t0 = Instant::now();
+        let (handle, snap_rx, _diag_rx) = spawn(TimeMode::Realtime, 1000);
         let got: Vec<Snapshot> = (0..50).map(|_| snap_rx.recv().unwrap()).collect();
-        // 50 publishes at 1 kHz take 49 ms of wall time at least: paced.
         assert!(
-            t0.elapsed() >= Duration::from_millis(48),
+            t0.elapsed() >= Duration::from_millis(49),
             "{:?}",
             t0.elapsed()
         );
