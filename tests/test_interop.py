@@ -153,6 +153,9 @@ def test_rustdds_clean_stop_leaves_no_ghost_endpoints(release_binary, processes,
 
 # --------------------------------------------------------------------------- rustdds: late-matched writer
 
+@pytest.mark.xfail(strict=False, reason="defect 4 is only partly fixed by patch 0003: with it 4 of 200 "
+                   "commands were still lost at load average ~19 (96 of 200 without it); "
+                   "see docs/upstream/rustdds-preemptive-acknack.md")
 def test_rustdds_one_shot_commands_from_fresh_publishers_all_arrive(twin_and_monitor, ros):
     """200 one-shot commands, each from a fresh rclpy publisher that publishes as
     soon as it has matched both subscribers (twin and monitor) and lives at most
