@@ -33,7 +33,11 @@ Helpers (also importable: ``from conftest import wait_for_message``):
     ``collect(node, msg_type, topic, duration, qos)`` -> messages over ``duration``
         seconds after the first one arrives;
     ``call_service(node, srv_type, name, request, timeout)`` -> the response;
-    ``read_rosbags(path)`` -> every message of a bag, typed from its own schemas.
+    ``read_rosbags(path)`` -> every message of a bag, typed from its own schemas;
+    ``assert_clean_stop(proc, sig, stopped, within)`` signals a node and checks
+        it exits 0 within ``within`` s, saying ``stopped`` on stderr;
+    ``assert_refused_at_start(proc, needle)`` checks a node refused to start
+        (exit 2) with ``needle`` in its message.
     They read with a wait set and ``take`` (no executor: spinning costs ~10x more
     per message) and succeed only on real traffic, an answered call or a received
     message; never trust graph counts (a Rust node that exited stays in the graph
@@ -435,13 +439,17 @@ def collect(node, msg_type, topic: str, duration: float, qos=None, first_timeout
 
 
 def call_service(node, srv_type, name: str, request, timeout: float = 10.0,
-                 settle: float = 0.2, resend_every: Optional[float] = None):
+                 settle: float = 0.2, resend_every: Optional[float] = None, probe=None):
     """Calls service ``name`` and returns the response; TimeoutError if none comes.
 
     Waits for the server to be matched, then ``settle`` s more (the server's
     reply writer may learn of this client a little later than the client of it),
     sends once, and waits for the answer. For idempotent services,
     ``resend_every`` re-sends the request at that interval until answered.
+    For a service that acts (``inject_fault``), give ``probe``: a request the
+    server answers without acting (one it refuses); it is sent every 0.5 s until
+    one is answered, which proves the server's replies reach this client, and
+    only then is ``request`` sent, once.
     """
     client = node.create_client(srv_type, name)
     try:
@@ -452,27 +460,31 @@ def call_service(node, srv_type, name: str, request, timeout: float = 10.0,
             time.sleep(0.02)
         time.sleep(settle)
         wait_set = _wait_set_api().WaitSet(0, 0, 0, 1, 0, 0, node.context.handle)
-        sent = set()
 
-        def send() -> float:
-            with client.handle:
-                sent.add(client.handle.send_request(request))
-            return time.monotonic()
+        def answer(requests: set, again, every: Optional[float]):
+            last_sent = time.monotonic()
+            while True:
+                with client.handle:
+                    header, response = client.handle.take_response(srv_type.Response)
+                if header is not None and header.request_id.sequence_number in requests:
+                    return response
+                now = time.monotonic()
+                if now > deadline:
+                    raise TimeoutError(f"{name} ({srv_type.__name__}) did not answer within {timeout} s")
+                if every is not None and now - last_sent >= every:
+                    requests.add(again())
+                    last_sent = now
+                wait_set.clear_entities()
+                wait_set.add_client(client.handle)
+                wait_set.wait(int(min(deadline - now, 0.1) * 1e9))
 
-        last_sent = send()
-        while True:
+        def send(what) -> int:
             with client.handle:
-                header, response = client.handle.take_response(srv_type.Response)
-            if header is not None and header.request_id.sequence_number in sent:
-                return response
-            now = time.monotonic()
-            if now > deadline:
-                raise TimeoutError(f"{name} ({srv_type.__name__}) did not answer within {timeout} s")
-            if resend_every is not None and now - last_sent >= resend_every:
-                last_sent = send()
-            wait_set.clear_entities()
-            wait_set.add_client(client.handle)
-            wait_set.wait(int(min(deadline - now, 0.1) * 1e9))
+                return client.handle.send_request(what)
+
+        if probe is not None:
+            answer({send(probe)}, lambda: send(probe), 0.5)
+        return answer({send(request)}, lambda: send(request), resend_every)
     finally:
         node.destroy_client(client)
 
@@ -500,6 +512,27 @@ class Ros:
 def ros(ros_node) -> Ros:
     """:class:`Ros` on the module's node."""
     return Ros(ros_node)
+
+
+def assert_clean_stop(proc: ManagedProcess, sig: int, stopped: str, within: float = 1.0) -> float:
+    """Sends ``sig`` to a running node, checks it exits with status 0 within ``within`` s
+    and printed ``stopped`` (e.g. "ema_twin: stopped") on stderr; returns the time taken."""
+    assert proc.is_running(), f"{proc.name} is not running:\n{proc.stderr()[-2000:]}"
+    start = time.monotonic()
+    proc.send_signal(sig)
+    status = proc.wait(timeout=max(5.0, 5 * within))
+    elapsed = time.monotonic() - start
+    assert status == 0, f"exit status {status}\n{proc.stderr()[-3000:]}"
+    assert elapsed <= within, f"took {elapsed:.2f} s"
+    assert stopped in proc.stderr(), proc.stderr()[-3000:]
+    return elapsed
+
+
+def assert_refused_at_start(proc: ManagedProcess, needle: str, timeout: float = 10.0) -> None:
+    """Checks that ``proc`` exits with status 2 (refused start-up) naming ``needle``."""
+    status = proc.wait(timeout=timeout)
+    assert status == 2, f"exit status {status}\n{proc.stderr()[-3000:]}"
+    assert needle in proc.stderr(), proc.stderr()[-3000:]
 
 
 def read_rosbags(path: Path) -> dict[str, list]:

@@ -25,6 +25,8 @@ from sensor_msgs.msg import JointState, Temperature
 from std_msgs.msg import Float64
 from std_srvs.srv import Trigger
 
+from conftest import assert_clean_stop, assert_refused_at_start
+
 READY = r"ema_twin: ready as (\S+)"
 MONITORS = ["over_speed", "over_current", "currents_consistency", "mechanical_consistency",
             "position_deviation", "over_temperature"]
@@ -99,9 +101,14 @@ def publish_until(ros, topic: str, value: float, reader, predicate, timeout: flo
         ros.node.destroy_publisher(pub)
 
 
+# Refused by the twin (non-finite vq), so it changes nothing: proves the reply path first.
+PROBE = dict(kind=InjectFault.Request.HARDOVER, vq=math.nan, vd=0.0, delay=0.0)
+
+
 def inject(ros, service: str, **fields):
+    """One InjectFault call, sent once the twin's replies are known to reach this client."""
     request = InjectFault.Request(**fields)
-    return ros.call_service(InjectFault, service, request, timeout=15.0)
+    return ros.call_service(InjectFault, service, request, timeout=15.0, probe=InjectFault.Request(**PROBE))
 
 
 # --------------------------------------------------------------------------- the default twin
@@ -490,8 +497,7 @@ def test_params_file_remaps_and_node_name(release_binary, processes, ros, tmp_pa
 ], ids=["unknown", "range", "type", "enum", "bool", "theta0", "flag", "relative-ns"])
 def test_bad_start_up_is_refused_naming_it(args, needle, release_binary, processes):
     proc = processes.start("twin_bad", [release_binary("ema_twin"), "run", "--ros-args", *args])
-    assert proc.wait(timeout=10.0) == 2
-    assert needle in proc.stderr(), proc.stderr()
+    assert_refused_at_start(proc, needle)
 
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
@@ -499,10 +505,4 @@ def test_clean_shutdown_within_one_second(sig, release_binary, processes, ros):
     ns = f"/{sig.name.lower()}"
     proc = start_twin(processes, release_binary, f"twin_{sig.name}", ns=ns)
     ros.wait_for_message(JointState, f"{ns}/joint_states", timeout=15.0)
-    start = time.monotonic()
-    proc.send_signal(sig)
-    status = proc.wait(timeout=5.0)
-    elapsed = time.monotonic() - start
-    assert status == 0, f"exit status {status}\n{proc.stderr()}"
-    assert elapsed <= 1.0, f"took {elapsed:.2f} s"
-    assert "ema_twin: stopped" in proc.stderr()
+    assert_clean_stop(proc, sig, "ema_twin: stopped", within=1.0)
