@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import math
 import signal
+import sys
 import time
 
 import pytest
@@ -27,7 +28,7 @@ from sensor_msgs.msg import JointState, Temperature
 from std_msgs.msg import Float64
 from std_srvs.srv import Trigger
 
-from conftest import default_qos
+from conftest import assert_clean_stop, assert_refused_at_start, default_qos
 
 READY = r"ema_monitor: ready as (\S+)"
 TWIN_READY = r"ema_twin: ready as (\S+)"
@@ -232,19 +233,29 @@ def test_stale_when_an_input_stops(actuator, ros):
         settle_healthy(actuator, ros, reader)
         actuator.send["currents"] = False
         stopped = time.monotonic()
-        flags = actuator.run_until(reader, lambda f: by_name(f)["over_current"].stale, TIMEOUT + 5.0,
-                                   "currents monitors stale")
-        waited = time.monotonic() - stopped
+        others = ("over_speed", "mechanical_consistency", "position_deviation", "over_temperature")
+        first_stale = []
+
+        def currents_only_stale(f) -> bool:
+            # A stall of this (Python) publisher on a loaded machine can make every
+            # input stale for a moment: wait for the state where only ema/currents is.
+            m = by_name(f)
+            if m["over_current"].stale and not first_stale:
+                first_stale.append(time.monotonic())
+            return m["over_current"].stale and not any(m[n].stale for n in others)
+
+        flags = actuator.run_until(reader, currents_only_stale, TIMEOUT + 5.0, "currents monitors stale")
+        waited = first_stale[0] - stopped
         m = by_name(flags)
         assert m["currents_consistency"].stale and math.isnan(m["over_current"].value)
-        assert not any(m[n].stale for n in ("over_speed", "mechanical_consistency", "position_deviation",
-                                            "over_temperature"))
         assert not flags.inverter_enabled, "drive state unknown once ema/currents is stale"
         assert waited >= TIMEOUT * 0.9, f"stale after {waited:.3f} s, before the {TIMEOUT} s timeout"
         array = actuator.run_until(
-            diag, lambda a: level(statuses(a, "ema_monitor: ")["over_current"]) == STALE, 5.0, "STALE diagnostics")
+            diag, lambda a: (level(statuses(a, "ema_monitor: ")["over_current"]) == STALE
+                             and level(statuses(a, "ema_monitor: ")["over_speed"]) == OK),
+            5.0, "STALE diagnostics")
         entries = statuses(array, "ema_monitor: ")
-        assert level(entries["currents_consistency"]) == STALE and level(entries["over_speed"]) == OK
+        assert level(entries["currents_consistency"]) == STALE
         assert level(entries["inputs"]) == STALE and "ema/currents" in entries["inputs"].message
 
         # Everything stops: the watchdog reports all six stale, never OK.
@@ -310,11 +321,12 @@ def test_agrees_with_the_twins_mon_lane_during_a_hardover(release_binary, proces
             time.sleep(0.3)
             request = InjectFault.Request(kind=InjectFault.Request.HARDOVER, vq=-28.0, vd=0.0, delay=0.0)
             # A reply can be lost while the twin's reply writer has not yet
-            # matched this fresh client: re-send; "already armed" then means
-            # the first request armed it.
+            # matched this fresh client: a refused probe (non-finite vq, changes
+            # nothing) is answered first, then the request is sent once.
+            probe = InjectFault.Request(kind=InjectFault.Request.HARDOVER, vq=math.nan, vd=0.0, delay=0.0)
             response = ros.call_service(InjectFault, f"{ns}/ema/inject_fault", request, timeout=15.0,
-                                        settle=0.5, resend_every=2.0)
-            assert response.accepted or "already armed" in response.message, response.message
+                                        probe=probe)
+            assert response.accepted, response.message
             found = {}
             deadline = time.monotonic() + 10.0
             while len(found) < 2:
@@ -394,8 +406,7 @@ def test_params_file_remaps_and_parameters_served(release_binary, processes, ros
 ], ids=["unknown", "type", "timeout-zero", "timeout-nan", "unknown-node", "flag", "relative-ns"])
 def test_bad_start_up_is_refused_naming_it(args, needle, release_binary, processes):
     proc = processes.start("monitor_bad", [release_binary("ema_monitor"), "--ros-args", *args])
-    assert proc.wait(timeout=10.0) == 2
-    assert needle in proc.stderr(), proc.stderr()
+    assert_refused_at_start(proc, needle)
 
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
@@ -403,10 +414,50 @@ def test_clean_shutdown_within_one_second(sig, release_binary, processes, ros):
     ns = f"/mon_{sig.name.lower()}"
     proc = start_monitor(processes, release_binary, f"monitor_{sig.name}", ns=ns)
     ros.wait_for_message(MonitorFlags, f"{ns}/ema_monitor/monitor_flags", timeout=15.0)
-    start = time.monotonic()
-    proc.send_signal(sig)
-    status = proc.wait(timeout=5.0)
-    elapsed = time.monotonic() - start
-    assert status == 0, f"exit status {status}\n{proc.stderr()}"
-    assert elapsed <= 1.0, f"took {elapsed:.2f} s"
-    assert "ema_monitor: stopped" in proc.stderr()
+    assert_clean_stop(proc, sig, "ema_monitor: stopped", within=1.0)
+
+
+GONE_READER = """
+import sys, time
+import rclpy
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from ema_msgs.msg import MonitorFlags
+rclpy.init()
+node = rclpy.create_node("gone_reader")
+got = []
+node.create_subscription(MonitorFlags, sys.argv[1], got.append,
+                         QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE))
+while not got:
+    rclpy.spin_once(node, timeout_sec=0.1)
+print("gone_reader: got flags", flush=True)
+time.sleep(3600)
+"""
+
+
+def test_a_reader_gone_without_goodbye_does_not_stall_the_checks(release_binary, processes, ros):
+    """A reliable flags reader SIGKILLed (no goodbye: it stays matched until its lease
+    expires) stops acknowledging; once the writer's send window is full (8192 samples,
+    ~8 s at 1 kHz) a publish must wait. The monitor must keep consuming its inputs
+    meanwhile (issue 9, defect 8): before the fix every input update waited up to
+    100 ms for the flags publish, i.e. at most ~10 updates/s for 3 kHz of inputs."""
+    ns = "/gone"
+    processes.start("twin_gone", [release_binary("ema_twin"), "run", "--ros-args", "-r", f"__ns:={ns}"],
+                    ready=TWIN_READY)
+    start_monitor(processes, release_binary, "monitor_gone", ns=ns)
+    gone = processes.start("gone_reader", [sys.executable, "-c", GONE_READER, f"{ns}/ema_monitor/monitor_flags"])
+    gone.wait_for_output(r"gone_reader: got flags", timeout=20.0)
+    gone.send_signal(signal.SIGKILL)
+    gone.wait(5.0)
+    time.sleep(12.0)  # the send window fills with samples the gone reader never acknowledges
+    arrays = [a for a in ros.collect(DiagnosticArray, f"{ns}/diagnostics", duration=3.0)
+              if "inputs" in statuses(a, "ema_monitor: ")]
+    assert len(arrays) >= 2, f"{len(arrays)} monitor diagnostics in 3 s"
+    first, last = arrays[0], arrays[-1]
+
+    def received(a) -> int:
+        return int(values(statuses(a, "ema_monitor: ")["inputs"])["joint_states received"])
+
+    dt = secs(last.header.stamp) - secs(first.header.stamp)
+    assert dt > 0.5, f"diagnostics {dt:.2f} s apart"
+    rate = (received(last) - received(first)) / dt
+    assert rate >= 200.0, f"the monitor consumed {rate:.0f} joint states/s of the twin's 1000/s"

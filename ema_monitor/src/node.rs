@@ -21,7 +21,13 @@
 //! One single-threaded smol executor runs the `ros2-client` spinner
 //! (parameter services), one task per subscription, a watchdog (every
 //! `min(input_timeout / 2, 50 ms)`: staleness is seen even when nothing
-//! arrives) and the reset server. Start-up refuses bad ROS arguments, names
+//! arrives), the reset server, and one publishing task per output topic.
+//! The input tasks never wait for DDS: they queue their flags and
+//! diagnostics in an [`Outbox`] (keep-last 10, like the writers' history)
+//! that the publishing task empties, so a reliable send window that is full
+//! (a reader slow to acknowledge on a loaded machine, or one gone without a
+//! goodbye) delays or drops outputs, never the checks; dropped samples are
+//! logged with their count. Start-up refuses bad ROS arguments, names
 //! or parameters with a message naming them and exit status 2, before any
 //! DDS entity exists. SIGINT / SIGTERM stop it in a few ms (tasks, then
 //! entities, then the node, then the context). The line
@@ -38,6 +44,7 @@ use ema_msgs::std_types::{
     DiagnosticArray, Float64, JointState, Temperature, Trigger, TriggerResponse,
 };
 use ema_ros::names::NameResolver;
+use ema_ros::outbox::Outbox;
 use ema_ros::node::{node_options, parameter_overrides};
 use ema_ros::ros2_client::{Publisher, Subscription};
 use ema_ros::service::ServiceServer;
@@ -118,20 +125,20 @@ struct Monitor<'a> {
     failures: RefCell<Throttle>,
     read_errors: RefCell<Throttle>,
     detected_logged: RefCell<bool>,
+    flags_out: Outbox<MonitorFlags>,
+    diagnostics_out: Outbox<DiagnosticArray>,
 }
 
 impl Monitor<'_> {
-    async fn publish_flags(&self, now: Instant) {
+    fn publish_flags(&self, now: Instant) {
         let flags = report::monitor_flags(&self.checks.borrow(), &self.source, now);
-        if let Err(e) = self.entities.flags.async_publish(flags).await {
-            self.publish_failed("monitor_flags", &e.to_string());
-        }
+        self.flags_out.push(flags);
     }
 
     async fn after_update(&self, now: Instant, flags: bool) {
         self.log_detection();
         if flags {
-            self.publish_flags(now).await;
+            self.publish_flags(now);
         }
         let array = {
             let checks = self.checks.borrow();
@@ -139,10 +146,40 @@ impl Monitor<'_> {
             d.due(&checks, now).then(|| d.build(&checks, now))
         };
         if let Some(array) = array {
-            if let Err(e) = self.entities.diagnostics.async_publish(array).await {
-                self.publish_failed("diagnostics", &e.to_string());
-            }
+            self.diagnostics_out.push(array);
         }
+        // Let the publishing tasks (and the other inputs) run.
+        smol::future::yield_now().await;
+    }
+
+    /// Publishes the queued flags (see the module doc).
+    async fn send_flags(&self) {
+        let mut reported = 0;
+        self.flags_out
+            .run(
+                |m| self.entities.flags.async_publish(m),
+                |e| {
+                    let dropped = self.flags_out.dropped();
+                    self.publish_failed("monitor_flags", &e.to_string(), dropped - reported);
+                    reported = dropped;
+                },
+            )
+            .await;
+    }
+
+    /// Publishes the queued diagnostics.
+    async fn send_diagnostics(&self) {
+        let mut reported = 0;
+        self.diagnostics_out
+            .run(
+                |m| self.entities.diagnostics.async_publish(m),
+                |e| {
+                    let dropped = self.diagnostics_out.dropped();
+                    self.publish_failed("diagnostics", &e.to_string(), dropped - reported);
+                    reported = dropped;
+                },
+            )
+            .await;
     }
 
     fn log_detection(&self) {
@@ -162,10 +199,11 @@ impl Monitor<'_> {
         }
     }
 
-    fn publish_failed(&self, topic: &str, e: &str) {
+    fn publish_failed(&self, topic: &str, e: &str, dropped: u64) {
         if let Some(n) = self.failures.borrow_mut().allow() {
             self.logger.warn(&format!(
-                "publish on {topic} failed: {e} ({n} more not logged)"
+                "publish on {topic} failed: {e} ({n} more not logged; {dropped} queued \
+                 samples dropped since the last report, the newest kept)"
             ));
         }
     }
@@ -286,6 +324,9 @@ impl Monitor<'_> {
     }
 }
 
+/// Samples of each output the outboxes keep while DDS cannot take them.
+const OUTBOX_DEPTH: usize = qos::DEFAULT_DEPTH;
+
 /// Runs the node until a termination signal.
 pub fn run(args: &[String]) -> Result<(), NodeError> {
     let (ros_args, app_args) = RosArgs::parse(args.iter().cloned()).map_err(RosError::from)?;
@@ -345,6 +386,8 @@ pub fn run(args: &[String]) -> Result<(), NodeError> {
         failures: RefCell::new(Throttle::new(Duration::from_secs(10))),
         read_errors: RefCell::new(Throttle::new(Duration::from_secs(10))),
         detected_logged: RefCell::new(false),
+        flags_out: Outbox::new(OUTBOX_DEPTH),
+        diagnostics_out: Outbox::new(OUTBOX_DEPTH),
     };
     let watchdog_period = Duration::from_secs_f64((np.input_timeout / 2.0).min(0.05));
     let flags_name = ros
@@ -369,7 +412,10 @@ pub fn run(args: &[String]) -> Result<(), NodeError> {
         .await;
     }
     .or(monitor.watchdog(watchdog_period))
-    .or(monitor.serve_reset());
+    .or(monitor.serve_reset())
+    .or(async {
+        smol::future::zip(monitor.send_flags(), monitor.send_diagnostics()).await;
+    });
     smol::block_on(executor.run(shutdown.wait().or(work)));
 
     // Orderly stop: tasks, entities, node, context.

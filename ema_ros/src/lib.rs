@@ -9,6 +9,8 @@
 //! * [`context`]: a context on `ROS_DOMAIN_ID` (`Context::new` ignores it);
 //! * [`node`]: [`RosNode`], typed entities from `ema_msgs` types;
 //! * [`qos`]: the suite's QoS profiles, never the crate defaults;
+//! * [`outbox`]: keep-last queue to a publishing task, so a full reliable
+//!   send window never stalls the task that makes the samples;
 //! * [`service`]: typed servers and clients with the Enhanced mapping;
 //! * [`shutdown`]: SIGINT / SIGTERM handling for an orderly stop;
 //! * [`log`]: the nodes' rcl-style log (stderr and `/rosout`), `--log-level`;
@@ -44,6 +46,7 @@ pub mod log;
 pub mod monitoring;
 pub mod names;
 pub mod node;
+pub mod outbox;
 pub mod params;
 pub mod params_file;
 pub mod qos;
