@@ -6,6 +6,7 @@
 //! * [`names`]: ROS 2 name resolution (namespace, `~`, remaps); the suite's
 //!   default names are relative so a namespace moves them all;
 //! * [`params`], [`params_file`]: parameter values and ROS 2 parameter files;
+//!   [`params_describe`]: their descriptors (read-only, description, range);
 //! * [`context`]: a context on `ROS_DOMAIN_ID` (`Context::new` ignores it);
 //! * [`node`]: [`RosNode`], typed entities from `ema_msgs` types;
 //! * [`qos`]: the suite's QoS profiles, never the crate defaults;
@@ -48,6 +49,7 @@ pub mod names;
 pub mod node;
 pub mod outbox;
 pub mod params;
+pub mod params_describe;
 pub mod params_file;
 pub mod qos;
 pub mod ros_args;

@@ -47,6 +47,17 @@ pub fn node_options(params: &[(String, ParameterValue)]) -> NodeOptions {
     )
 }
 
+/// `options` with a descriptor for each parameter (see
+/// [`crate::params_describe`]), so `describe_parameters` reports them.
+pub fn with_descriptors(
+    options: NodeOptions,
+    descriptors: Vec<ros2_client::parameters::ParameterDescriptor>,
+) -> NodeOptions {
+    descriptors
+        .into_iter()
+        .fold(options, NodeOptions::parameter_descriptor)
+}
+
 /// The parameter overrides for a node from the command line: every
 /// `--params-file` in order, then every `-p` for it, later ones winning;
 /// one entry per name, in first-seen order.

@@ -176,13 +176,19 @@ pub fn load(
     for (k, v) in overrides {
         apply_override(&mut map, k, v.clone()).map_err(perr)?;
     }
-    let model = ModelParams::from_mapping(&map, &["node"]).map_err(perr)?;
+    from_mapping(map).map_err(perr)
+}
+
+/// The configuration of a merged `ros__parameters` mapping (model groups
+/// and `node`), every range checked.
+pub fn from_mapping(map: Mapping) -> Result<Config, ParamError> {
+    let model = ModelParams::from_mapping(&map, &["node"])?;
     let node_val = map
         .get("node")
         .cloned()
         .unwrap_or(Value::Mapping(Mapping::new()));
-    let node: NodeParams = serde_path_to_error_node(node_val).map_err(perr)?;
-    node.validate(model.sim.ts).map_err(perr)?;
+    let node: NodeParams = serde_path_to_error_node(node_val)?;
+    node.validate(model.sim.ts)?;
     Ok(Config {
         model,
         node,

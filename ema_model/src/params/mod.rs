@@ -20,6 +20,10 @@ use serde::{Deserialize, Serialize};
 /// The embedded default parameter file (`ema_twin/config/default.yaml`).
 pub const DEFAULT_PARAMS_YAML: &str = include_str!("../../../ema_twin/config/default.yaml");
 
+/// The sources that define the parameters: each field's doc comment is the
+/// parameter's description (`describe_parameters` of the nodes reads them).
+pub const DOC_SOURCES: &[&str] = &[include_str!("mod.rs"), include_str!("groups.rs")];
+
 /// All parameters of the model, grouped as in the parameter file.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]

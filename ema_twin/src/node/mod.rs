@@ -40,7 +40,7 @@ use std::sync::Arc;
 
 use ema_model::Twin;
 use ema_ros::names::NameResolver;
-use ema_ros::node::{node_options, parameter_overrides};
+use ema_ros::node::{node_options, parameter_overrides, with_descriptors};
 use ema_ros::{context, RosArgs, RosError, RosNode, Shutdown};
 use smol::future::FutureExt as _;
 
@@ -143,8 +143,10 @@ pub fn run(args: &[String]) -> Result<(), NodeError> {
     // DDS entities, in the order they must be dropped in reverse.
     let context = context::make_context()?;
     let frozen = Arc::new(AtomicBool::new(false));
-    let options =
-        node_options(&nc.declared).parameter_validator(params::read_only_validator(frozen.clone()));
+    let options = with_descriptors(
+        node_options(&nc.declared).parameter_validator(params::read_only_validator(frozen.clone())),
+        params::descriptors(&nc)?,
+    );
     let mut ros = RosNode::new(&context, names, options)?;
     frozen.store(true, Ordering::SeqCst);
     logger.attach_rosout(ros.node().logging_handle());

@@ -19,12 +19,17 @@
 //! All parameters are declared on the node (so `ros2 param list/get/describe`
 //! show the effective values) and are read-only: a set through the parameter
 //! services is refused with the reason (the physics cannot change under a
-//! running twin; restart with `-p`).
+//! running twin; restart with `-p`). `describe_parameters` reports each as
+//! read-only, with its description (the doc comment of its field, or its row
+//! above) and its valid range, probed from the same checks as start-up
+//! ([`descriptors`], [`ema_ros::params_describe`]).
 
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
 use ema_ros::params::{flatten, to_yaml, value_text, ParameterValue, Validator};
+use ema_ros::params_describe::{self, DocTable, Undocumented};
+use ema_ros::ros2_client::parameters::ParameterDescriptor;
 use serde_yaml::Value;
 
 use crate::config::{self, Config, ConfigError};
@@ -63,6 +68,9 @@ pub enum ParamsError {
     /// The combination is refused (no single parameter is at fault).
     #[error("parameters refused: {0}")]
     Combination(String),
+    /// A parameter without a description (a defect of the build).
+    #[error(transparent)]
+    Undocumented(#[from] Undocumented),
 }
 
 fn bool_param(name: &str, v: &ParameterValue) -> Result<bool, ParamsError> {
@@ -145,6 +153,36 @@ pub fn load(overrides: &[(String, ParameterValue)]) -> Result<NodeConfig, Params
     })
 }
 
+/// The descriptions of the node's parameters: the model's and `node.*`
+/// field docs, and this module's table.
+pub fn doc_table() -> DocTable {
+    let mut docs = DocTable::default();
+    docs.add_structs(ema_model::params::DOC_SOURCES, "ModelParams", "")
+        .add_structs(&[include_str!("../config.rs")], "NodeParams", "node")
+        .add_doc_tables(include_str!("params.rs"));
+    docs
+}
+
+/// Whether the node would start with parameter `name` set to `value`, the
+/// others as in `cfg`.
+pub fn accepts(cfg: &NodeConfig, name: &str, value: &ParameterValue) -> bool {
+    match name {
+        FAULT_AT_START | USE_SIM_TIME => bool_param(name, value).is_ok(),
+        _ => params_describe::mapping_accepts(&cfg.config.mapping, |m| {
+            config::from_mapping(m.clone()).is_ok()
+        })(name, value),
+    }
+}
+
+/// The read-only descriptors of every declared parameter.
+pub fn descriptors(cfg: &NodeConfig) -> Result<Vec<ParameterDescriptor>, ParamsError> {
+    Ok(params_describe::descriptors(
+        &cfg.declared,
+        &doc_table(),
+        &|n, v| accepts(cfg, n, v),
+    )?)
+}
+
 /// The parameter validator of the node: read-only once it runs
 /// (`use_sim_time` is checked by `ros2-client` itself, any bool).
 pub fn read_only_validator(frozen: Arc<AtomicBool>) -> Box<Validator> {
@@ -212,6 +250,54 @@ mod tests {
             let e = load(&[ok, (name.clone(), value)]).unwrap_err().to_string();
             assert!(e.contains(&format!("`{name}`")), "{e}");
         }
+    }
+
+    #[test]
+    fn every_parameter_is_described_with_the_range_start_up_accepts() {
+        use ema_ros::ros2_client::parameters::NumericRange;
+        let c = load(&[]).unwrap();
+        let d = descriptors(&c).unwrap();
+        assert_eq!(d.len(), c.declared.len());
+        let find = |n: &str| d.iter().find(|x| x.name == n).unwrap();
+        assert!(d.iter().all(|x| x.read_only && !x.description.is_empty()));
+        assert!(find("motor.r").description.contains("[Ω]"), "{:?}", find("motor.r"));
+        assert!(find("node.fault_at_start").description.contains("hardover"));
+        // Every numeric range: its bounds load, the values just outside do not.
+        let mut ranged = 0;
+        for x in &d {
+            let outside = match x.range {
+                NumericRange::FloatingPointRange { from_value, to_value, .. } => {
+                    [(from_value, from_value.next_down()), (to_value, to_value.next_up())]
+                        .map(|(b, o)| (P::Double(b), P::Double(o)))
+                }
+                NumericRange::IntegerRange { from_value, to_value, .. } => [
+                    (P::Integer(from_value), P::Integer(from_value.saturating_sub(1))),
+                    (P::Integer(to_value), P::Integer(to_value.saturating_add(1))),
+                ],
+                NumericRange::NotSpecified => continue,
+            };
+            ranged += 1;
+            for (bound, out) in outside {
+                assert!(load(&[p(&x.name, bound.clone())]).is_ok(), "{} = {bound:?}", x.name);
+                if out != bound {
+                    assert!(load(&[p(&x.name, out.clone())]).is_err(), "{} = {out:?}", x.name);
+                }
+            }
+        }
+        assert!(ranged > 50, "{ranged} ranges");
+        let r = |n: &str| &find(n).range;
+        assert_eq!(
+            *r("drivetrain.theta_stop"),
+            NumericRange::FloatingPointRange { from_value: 0.14, to_value: f64::MAX, step: 0.0 }
+        );
+        assert_eq!(
+            *r("node.publish_rate"),
+            NumericRange::FloatingPointRange { from_value: f64::from_bits(1), to_value: 1e4, step: 0.0 }
+        );
+        assert_eq!(
+            *r("sim.substeps"),
+            NumericRange::IntegerRange { from_value: 1, to_value: 1000, step: 0 }
+        );
     }
 
     #[test]
