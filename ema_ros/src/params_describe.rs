@@ -234,7 +234,10 @@ fn boundary(good: i64, end: i64, near: &[i64], accepts: &dyn Fn(i64) -> bool) ->
 /// `NotSpecified` for other types, or when the current value itself is not
 /// accepted. Bounds are inclusive, step 0, and finite (a non-finite value
 /// is never in a ROS range).
-pub fn probe_range(value: &ParameterValue, accepts: &dyn Fn(&ParameterValue) -> bool) -> NumericRange {
+pub fn probe_range(
+    value: &ParameterValue,
+    accepts: &dyn Fn(&ParameterValue) -> bool,
+) -> NumericRange {
     match value {
         ParameterValue::Double(v) if v.is_finite() && accepts(value) => {
             let ok = |k: i64| accepts(&ParameterValue::Double(key_f64(k)));
@@ -299,7 +302,10 @@ pub fn descriptors(
             d.read_only = true;
             d.range = probe_range(value, &|v| accepts(name, v));
             if matches!(d.range, NumericRange::NotSpecified)
-                && matches!(value, ParameterValue::Double(_) | ParameterValue::Integer(_))
+                && matches!(
+                    value,
+                    ParameterValue::Double(_) | ParameterValue::Integer(_)
+                )
             {
                 d.additional_constraints = "see the description".to_owned();
             }
@@ -389,7 +395,10 @@ pub struct Pi {
                 step: 0.0
             }
         );
-        assert_eq!(probe_range(&P::String("x".into()), &any), NumericRange::NotSpecified);
+        assert_eq!(
+            probe_range(&P::String("x".into()), &any),
+            NumericRange::NotSpecified
+        );
     }
 
     #[test]

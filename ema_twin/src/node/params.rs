@@ -260,27 +260,51 @@ mod tests {
         assert_eq!(d.len(), c.declared.len());
         let find = |n: &str| d.iter().find(|x| x.name == n).unwrap();
         assert!(d.iter().all(|x| x.read_only && !x.description.is_empty()));
-        assert!(find("motor.r").description.contains("[Ω]"), "{:?}", find("motor.r"));
+        assert!(
+            find("motor.r").description.contains("[Ω]"),
+            "{:?}",
+            find("motor.r")
+        );
         assert!(find("node.fault_at_start").description.contains("hardover"));
         // Every numeric range: its bounds load, the values just outside do not.
         let mut ranged = 0;
         for x in &d {
             let outside = match x.range {
-                NumericRange::FloatingPointRange { from_value, to_value, .. } => {
-                    [(from_value, from_value.next_down()), (to_value, to_value.next_up())]
-                        .map(|(b, o)| (P::Double(b), P::Double(o)))
-                }
-                NumericRange::IntegerRange { from_value, to_value, .. } => [
-                    (P::Integer(from_value), P::Integer(from_value.saturating_sub(1))),
+                NumericRange::FloatingPointRange {
+                    from_value,
+                    to_value,
+                    ..
+                } => [
+                    (from_value, from_value.next_down()),
+                    (to_value, to_value.next_up()),
+                ]
+                .map(|(b, o)| (P::Double(b), P::Double(o))),
+                NumericRange::IntegerRange {
+                    from_value,
+                    to_value,
+                    ..
+                } => [
+                    (
+                        P::Integer(from_value),
+                        P::Integer(from_value.saturating_sub(1)),
+                    ),
                     (P::Integer(to_value), P::Integer(to_value.saturating_add(1))),
                 ],
                 NumericRange::NotSpecified => continue,
             };
             ranged += 1;
             for (bound, out) in outside {
-                assert!(load(&[p(&x.name, bound.clone())]).is_ok(), "{} = {bound:?}", x.name);
+                assert!(
+                    load(&[p(&x.name, bound.clone())]).is_ok(),
+                    "{} = {bound:?}",
+                    x.name
+                );
                 if out != bound {
-                    assert!(load(&[p(&x.name, out.clone())]).is_err(), "{} = {out:?}", x.name);
+                    assert!(
+                        load(&[p(&x.name, out.clone())]).is_err(),
+                        "{} = {out:?}",
+                        x.name
+                    );
                 }
             }
         }
@@ -288,15 +312,27 @@ mod tests {
         let r = |n: &str| &find(n).range;
         assert_eq!(
             *r("drivetrain.theta_stop"),
-            NumericRange::FloatingPointRange { from_value: 0.14, to_value: f64::MAX, step: 0.0 }
+            NumericRange::FloatingPointRange {
+                from_value: 0.14,
+                to_value: f64::MAX,
+                step: 0.0
+            }
         );
         assert_eq!(
             *r("node.publish_rate"),
-            NumericRange::FloatingPointRange { from_value: f64::from_bits(1), to_value: 1e4, step: 0.0 }
+            NumericRange::FloatingPointRange {
+                from_value: f64::from_bits(1),
+                to_value: 1e4,
+                step: 0.0
+            }
         );
         assert_eq!(
             *r("sim.substeps"),
-            NumericRange::IntegerRange { from_value: 1, to_value: 1000, step: 0 }
+            NumericRange::IntegerRange {
+                from_value: 1,
+                to_value: 1000,
+                step: 0
+            }
         );
     }
 
