@@ -3,6 +3,7 @@
 //! * `record` ([`record`]): topics into a bag directory, like
 //!   `ros2 bag record -o DIR`;
 //! * `play` ([`play`]): a bag's command topics with their recorded timing;
+//! * `plot` ([`plot`]): a recorded run of the suite drawn into a PNG;
 //! * [`sim_record`]: offline runs driven by a command bag and written as a
 //!   bag (`transient|hold --cmd-bag BAG --record OUT`).
 //!
@@ -10,6 +11,7 @@
 //! [`suite`] knows the suite's topics, types, schemas and QoS.
 
 pub mod play;
+pub mod plot;
 pub mod raw;
 pub mod record;
 pub mod sim_record;
@@ -27,6 +29,9 @@ pub enum BagCommand {
     Record(record::RecordArgs),
     /// Play a bag's /ema/flap_cmd and /ema/load_cmd with their recorded timing.
     Play(play::PlayArgs),
+    /// Draw a recorded run of the suite (θo, command, ωm, iq, both lanes'
+    /// detections) into a PNG: `plot BAG -o FILE.png`.
+    Plot(plot::PlotArgs),
 }
 
 /// Why a bag command failed (exit status 2).
@@ -67,6 +72,7 @@ pub fn run(cmd: &BagCommand) -> Result<(), crate::offline::OfflineError> {
     let r = match cmd {
         BagCommand::Record(a) => record::run(a),
         BagCommand::Play(a) => play::run(a),
+        BagCommand::Plot(a) => plot::run(a),
     };
     if let Err(e) = r {
         eprintln!("ema_twin: error: {e}");
