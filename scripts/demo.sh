@@ -13,7 +13,7 @@
 #    (ema_twin plot) into out/demo/run.png (bag in out/demo/bag).
 #
 # The offline failure transient (no ROS) is the README's next example:
-#   ./target/release/ema_twin transient --plot out/transient.png
+#   mkdir -p out && ./target/release/ema_twin transient --plot out/transient.png
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
