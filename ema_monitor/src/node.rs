@@ -44,8 +44,8 @@ use ema_msgs::std_types::{
     DiagnosticArray, Float64, JointState, Temperature, Trigger, TriggerResponse,
 };
 use ema_ros::names::NameResolver;
+use ema_ros::node::{node_options, parameter_overrides, with_descriptors};
 use ema_ros::outbox::Outbox;
-use ema_ros::node::{node_options, parameter_overrides};
 use ema_ros::ros2_client::{Publisher, Subscription};
 use ema_ros::service::ServiceServer;
 use ema_ros::{context, qos, RosArgs, RosError, RosNode, Shutdown};
@@ -341,12 +341,13 @@ pub fn run(args: &[String]) -> Result<(), NodeError> {
     for warning in ros_args.warnings() {
         logger.warn(&warning);
     }
+    let config = params::load(&parameter_overrides(&ros_args, &names)?)?;
     let MonitorConfig {
-        model,
-        node: np,
+        ref model,
+        node: ref np,
         use_sim_time,
-        declared,
-    } = params::load(&parameter_overrides(&ros_args, &names)?)?;
+        ..
+    } = config;
     if use_sim_time {
         logger.warn(
             "use_sim_time has no effect on ema_monitor: persistence runs on the inputs' stamps, \
@@ -358,8 +359,13 @@ pub fn run(args: &[String]) -> Result<(), NodeError> {
     // DDS entities, in the order they must be dropped in reverse.
     let context = context::make_context()?;
     let frozen = Arc::new(AtomicBool::new(false));
-    let options =
-        node_options(&declared).parameter_validator(params::read_only_validator(frozen.clone()));
+    let descriptors = params::descriptors(&config)
+        .map_err(|e| params::ParamsError::Combination(e.to_string()))?;
+    let options = with_descriptors(
+        node_options(&config.declared)
+            .parameter_validator(params::read_only_validator(frozen.clone())),
+        descriptors,
+    );
     let mut ros = RosNode::new(&context, names, options)?;
     frozen.store(true, Ordering::SeqCst);
     logger.attach_rosout(ros.node().logging_handle());

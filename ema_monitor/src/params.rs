@@ -40,6 +40,8 @@ use std::sync::Arc;
 
 use ema_model::params::{apply_override, ros_parameters, ModelParams, DEFAULT_PARAMS_YAML};
 use ema_ros::params::{flatten, to_yaml, value_text, ParameterValue, Validator};
+use ema_ros::params_describe::{self, DocTable, Undocumented};
+use ema_ros::ros2_client::parameters::ParameterDescriptor;
 use serde_yaml::{Mapping, Value};
 
 /// The ROS built-in `use_sim_time`.
@@ -274,6 +276,36 @@ pub fn load(overrides: &[(String, ParameterValue)]) -> Result<MonitorConfig, Par
         use_sim_time,
         declared,
     })
+}
+
+/// The descriptions of the node's parameters: the model's field docs and
+/// this module's node-parameter table.
+pub fn doc_table() -> DocTable {
+    let mut docs = DocTable::default();
+    docs.add_structs(ema_model::params::DOC_SOURCES, "ModelParams", "")
+        .add_doc_tables(include_str!("params.rs"));
+    docs
+}
+
+/// Whether the node would start with parameter `name` set to `value`, the
+/// others as in `cfg`.
+pub fn accepts(cfg: &MonitorConfig, name: &str, value: &ParameterValue) -> bool {
+    if name == USE_SIM_TIME {
+        return matches!(value, ParameterValue::Boolean(_));
+    }
+    if name.starts_with("node.") {
+        return node_param(&mut cfg.node.clone(), name, value).is_ok();
+    }
+    let Ok(Value::Mapping(base)) = serde_yaml::to_value(&cfg.model) else {
+        return false;
+    };
+    let accepted = params_describe::mapping_accepts(&base, |m| model_from(m).is_ok())(name, value);
+    accepted
+}
+
+/// The read-only descriptors of every declared parameter.
+pub fn descriptors(cfg: &MonitorConfig) -> Result<Vec<ParameterDescriptor>, Undocumented> {
+    params_describe::descriptors(&cfg.declared, &doc_table(), &|n, v| accepts(cfg, n, v))
 }
 
 /// The parameter validator of the node: read-only once it runs.
