@@ -76,3 +76,38 @@ def test_bad_options_are_refused(processes, release_binary, tmp_path: Path):
     assert code == 2 and "--sensors" in p.stderr(), p.tail()
     code, p = run(processes, release_binary, "missing", "--bag", tmp_path / "nope")
     assert code == 2 and "does not exist" in p.stderr(), p.tail()
+
+
+def test_sensor_profile_override_is_honoured_or_refused(processes, release_binary):
+    # -p sensors.profile is honoured without --sensors (it used to be overwritten by ideal).
+    code, p = run(processes, release_binary, "profile_override", "--json", "-p", "sensors.profile=quantised")
+    assert code == 0, p.tail()
+    out, rows = parameters(p)
+    assert out["sensors"] == "quantised"
+    # Quantisation alone: the output inertia within 2 % (the old estimator gave -79 %).
+    assert abs(rows["J_o"]["rel_error"]) <= 0.02, rows["J_o"]
+    # A conflict with --sensors is refused before anything runs.
+    code, p = run(processes, release_binary, "conflict", "--sensors", "table1", "-p", "sensors.profile=quantised")
+    assert code == 2, p.tail()
+    assert "conflicts" in p.stderr() and "sensors.profile" in p.stderr(), p.stderr()
+    assert p.stdout() == ""
+    # A sensor error the chosen profile ignores is refused, not dropped.
+    code, p = run(processes, release_binary, "ignored", "--sensors", "ideal", "-p", "sensors.current.bias=0.05")
+    assert code == 2 and "sensors.current.bias" in p.stderr(), p.tail()
+
+
+def test_seeds_print_the_spread(processes, release_binary):
+    code, p = run(processes, release_binary, "seeds", "--json", "--sensors", "table1", "--seeds", "3,3", timeout=240.0)
+    assert code == 0, p.tail()
+    out = json.loads(p.stdout())
+    assert out["sensors"] == "table1" and out["seeds"] == [3]
+    assert [x["name"] for x in out["spread"]] == NAMES
+    (seed,) = out["per_seed"]
+    assert seed["seed"] == 3 and [x["name"] for x in seed["parameters"]] == NAMES
+    for s, x in zip(out["spread"], seed["parameters"]):
+        # One seed: the spread is that seed's value.
+        assert s["mean"] == pytest.approx(x["identified"], rel=1e-12)
+        assert s["min_rel_error"] == s["max_rel_error"] == pytest.approx(x["rel_error"], rel=1e-12)
+    assert seed["within_band"] == sum(abs(x["rel_error"]) <= 0.10 for x in seed["parameters"])
+    code, p = run(processes, release_binary, "bad_seeds", "--seeds", "5-2")
+    assert code == 2 and "--seeds" in p.stderr(), p.tail()

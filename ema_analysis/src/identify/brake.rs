@@ -18,7 +18,7 @@ use super::friction::Friction;
 use super::inertia::Kinematics;
 use super::lsq::Lsq;
 use super::series::Series;
-use super::shaft::Design;
+use super::shaft::{DeltaZero, Design};
 use super::IdentifyError;
 
 /// Smoothing half-width of the brake fit (±0.4 ms, see
@@ -42,20 +42,20 @@ pub struct BrakeFit {
 }
 
 /// Fits `kb`, `db`; `kt` [N·m/A], the motor friction and cogging and the
-/// deformation offset `delta0` [rad] known.
+/// deformation's zero known.
 pub fn fit(
     runs: &[&Series],
     d: &Design,
     kt: f64,
     friction: &Friction,
     cog: &[Harmonic],
-    delta0: f64,
+    zero: &DeltaZero,
 ) -> Result<BrakeFit, IdentifyError> {
     let test = runs.first().map(|s| s.test).unwrap_or(4);
     let mut lsq = Lsq::new(4);
     for s in runs {
         s.check()?;
-        let k = Kinematics::smoothed(s, d, delta0, BRAKE_SMOOTHING);
+        let k = Kinematics::smoothed(s, d, zero, BRAKE_SMOOTHING);
         let lhs: Vec<f64> = (0..s.len())
             .map(|i| {
                 kt * s.iq[i] - cogging::torque(cog, s.theta_m[i]) - friction.torque(k.omega_m[i])

@@ -76,7 +76,7 @@ pub fn fitted(s: &Series, id: &Identified, d: &Design) -> Fitted {
             } else {
                 SMOOTHING
             };
-            let kin = Kinematics::smoothed(s, d, id.delta_offset, r);
+            let kin = Kinematics::smoothed(s, d, &id.delta_zero, r);
             let fm = Friction {
                 t_sf: id.t_sfm.value,
                 omega_sf: id.omega_sfm.value,

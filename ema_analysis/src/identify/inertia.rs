@@ -1,10 +1,11 @@
-//! Inertias, friction and cogging from test 5 (speed-loop square waves,
-//! brakes released): Newton's law on each shaft, with the shaft torque
-//! reconstructed from the measured deformation ([`super::shaft`]).
+//! Motor inertia, friction and cogging from test 5 (speed-loop square
+//! waves, brakes released): Newton's law on the motor shaft, with the
+//! shaft torque reconstructed from the measured deformation
+//! ([`super::shaft`], its zero from [`super::output`], which fits the
+//! output shaft):
 //!
 //! ```text
 //! motor:  kt iq − Ts/τg = Jm αm + dvfm ωm + Tsfm sat(ωm/ωsfm) + Σ_n (s_n sin nθm + c_n cos nθm)
-//! output: Ts            = Jo αo + dvfo ωo + Tsfo sat(ωo/ωsfo)
 //! ```
 //!
 //! `kt = 1.5 nd λm` [N·m/A] from test 3, `iq` the measured quadrature
@@ -19,13 +20,11 @@ use super::cogging::{self, Harmonic};
 use super::friction::{sat_column, Friction};
 use super::lsq::{minimize_log, Lsq, LsqFit};
 use super::series::{derivative, second_derivative, smooth, Series};
-use super::shaft::Design;
+use super::shaft::{DeltaZero, Design};
 use super::IdentifyError;
 
 /// Search range of the motor's Coulomb velocity [rad/s].
 pub const OMEGA_SFM_RANGE: (f64, f64) = (1e-3, 10.0);
-/// Search range of the output's Coulomb velocity [rad/s].
-pub const OMEGA_SFO_RANGE: (f64, f64) = (1e-6, 0.1);
 
 /// Motor-side result.
 #[derive(Debug, Clone, PartialEq)]
@@ -42,21 +41,6 @@ pub struct MotorSide {
     pub rows: usize,
 }
 
-/// Output-side result.
-#[derive(Debug, Clone, PartialEq)]
-pub struct OutputSide {
-    /// Output inertia `Jo` [kg·m²].
-    pub j_o: f64,
-    /// Output friction.
-    pub friction: Friction,
-    /// Zero offset `δ0` of the measured deformation `θm/τg − θo` [rad].
-    pub delta_offset: f64,
-    /// RMS torque residual [N·m].
-    pub rms: f64,
-    /// Rows used.
-    pub rows: usize,
-}
-
 /// Half-width `r` of the zero-phase smoothing applied to every term of the
 /// test-4 and test-5 equations ([`super::series::smooth`]: a `2r + 1`-sample
 /// moving average twice, here ±1.6 ms). The smoothing is linear and
@@ -65,47 +49,36 @@ pub struct OutputSide {
 /// angles down by about two orders of magnitude.
 pub const SMOOTHING: usize = 8;
 
-/// Smoothing half-width of the output-side fit (±0.4 ms). The output's
-/// friction band (`Jo ωsfo / Tsfo` = 0.12 ms) is far shorter than
-/// [`SMOOTHING`]'s kernel, and smoothing it that much biases `dvfo` (+7 %
-/// with ideal sensors; +0.2 % at this width, −0.6 % unsmoothed).
-pub const OUTPUT_SMOOTHING: usize = 2;
-
 /// Derived (smoothed) signals of one run.
 pub(crate) struct Kinematics {
     pub omega_m: Vec<f64>,
     pub alpha_m: Vec<f64>,
-    pub omega_o: Vec<f64>,
-    pub alpha_o: Vec<f64>,
     /// Smoothed motor angle [rad].
     pub theta_m: Vec<f64>,
     /// Smoothed shaft torque [N·m].
     pub t_shaft: Vec<f64>,
-    /// In contact (`|δ − δ0| > εp/2`).
-    pub contact: Vec<bool>,
     /// Rows whose stencil is inside the run, inverter on, no contact change.
     pub valid: Vec<bool>,
     r: usize,
 }
 
 impl Kinematics {
-    /// Derivatives and shaft torque of `s`; `delta0` [rad] is the zero
-    /// offset of the measured deformation (see [`OutputSide::delta_offset`]).
-    pub fn new(s: &Series, d: &Design, delta0: f64) -> Self {
-        Self::smoothed(s, d, delta0, SMOOTHING)
+    /// Derivatives and shaft torque of `s`; `zero` is the zero of the
+    /// measured deformation (see [`super::output`]).
+    pub fn new(s: &Series, d: &Design, zero: &DeltaZero) -> Self {
+        Self::smoothed(s, d, zero, SMOOTHING)
     }
 
     /// As [`Kinematics::new`] with smoothing half-width `r`.
-    pub fn smoothed(s: &Series, d: &Design, delta0: f64, r: usize) -> Self {
+    pub fn smoothed(s: &Series, d: &Design, zero: &DeltaZero, r: usize) -> Self {
         let n = s.len();
         let thm = smooth(&s.theta_m, r);
         let tho = smooth(&s.theta_o, r);
         let omega_m = derivative(&thm, s.dt);
         let alpha_m = second_derivative(&thm, s.dt);
         let omega_o = derivative(&tho, s.dt);
-        let alpha_o = second_derivative(&tho, s.dt);
         let delta: Vec<f64> = (0..n)
-            .map(|k| d.deformation(s.theta_m[k], s.theta_o[k]) - delta0)
+            .map(|k| d.deformation(s.theta_m[k], s.theta_o[k]) - zero.at(s.theta_o[k]))
             .collect();
         let t_raw: Vec<f64> = (0..n)
             .map(|k| d.shaft_torque_at(delta[k], s.theta_o[k], omega_m[k] / d.tau_g - omega_o[k]))
@@ -123,12 +96,9 @@ impl Kinematics {
         Self {
             omega_m,
             alpha_m,
-            omega_o,
-            alpha_o,
             theta_m: thm,
             t_shaft: smooth(&t_raw, r),
             valid,
-            contact,
             r,
         }
     }
@@ -156,7 +126,7 @@ fn sat_rows(kin: &[Kinematics], omega: impl Fn(&Kinematics) -> &[f64] + Sync, w:
         .collect()
 }
 
-fn separable_fit(
+pub(crate) fn separable_fit(
     lsq: &Lsq,
     make: impl Fn(f64) -> Vec<f64> + Sync,
     range: (f64, f64),
@@ -171,15 +141,15 @@ fn separable_fit(
     solve(&[&col]).map(|f| (w, f))
 }
 
-/// Fits the motor side; `kt` [N·m/A], `delta0` the deformation offset [rad]
-/// found by [`fit_output_side`].
+/// Fits the motor side; `kt` [N·m/A], `zero` the deformation's zero
+/// found by [`super::output::fit_output_side`].
 pub fn fit_motor_side(
     runs: &[&Series],
     d: &Design,
     kt: f64,
-    delta0: f64,
+    zero: &DeltaZero,
 ) -> Result<MotorSide, IdentifyError> {
-    let kin: Vec<Kinematics> = runs.iter().map(|s| Kinematics::new(s, d, delta0)).collect();
+    let kin: Vec<Kinematics> = runs.iter().map(|s| Kinematics::new(s, d, zero)).collect();
     let all: Vec<u32> = (1..=cogging::N_MAX).collect();
     let first = motor_pass(runs, &kin, d, kt, &all)?;
     let keep = cogging::select(&first.cogging);
@@ -249,75 +219,6 @@ fn motor_pass(
             d_v: f.x[1],
         },
         cogging: cogging::from_coefficients(idx, &f.x[2..cols], &f.std_err[2..cols]),
-        rms: f.rms(),
-        rows: f.rows,
-    })
-}
-
-/// Fits the output side, in two passes: first with the deformation's zero
-/// offset `δ0` as an unknown (in contact `Ts` is linear in it:
-/// `Ts(δ − δ0) = Ts(δ) − ks(θo) δ0`), then again with the shaft torque
-/// recomputed at `δ − δ0`. `δ0` [rad] is what the two encoders' zero errors
-/// leave in `θm/τg − θo`; it is 0 with ideal sensors.
-pub fn fit_output_side(runs: &[&Series], d: &Design) -> Result<OutputSide, IdentifyError> {
-    let first = output_pass(runs, d, 0.0, true)?;
-    output_pass(runs, d, first.delta_offset, false)
-}
-
-fn output_pass(
-    runs: &[&Series],
-    d: &Design,
-    delta0: f64,
-    with_offset: bool,
-) -> Result<OutputSide, IdentifyError> {
-    let test = runs.first().map(|s| s.test).unwrap_or(5);
-    let cols = if with_offset { 3 } else { 2 };
-    let mut lsq = Lsq::new(cols);
-    let mut speed_max: f64 = 0.0;
-    let kin: Vec<Kinematics> = runs
-        .iter()
-        .map(|s| Kinematics::smoothed(s, d, delta0, OUTPUT_SMOOTHING))
-        .collect();
-    for (s, k) in runs.iter().zip(&kin) {
-        let ks: Vec<f64> = (0..s.len())
-            .map(|i| {
-                if k.contact[i] {
-                    d.stiffness(s.theta_o[i])
-                } else {
-                    0.0
-                }
-            })
-            .collect();
-        let ks = k.filter(&ks);
-        for (i, &ksi) in ks.iter().enumerate() {
-            if !k.valid[i] {
-                continue;
-            }
-            let row = [k.alpha_o[i], k.omega_o[i], ksi];
-            lsq.push(&row[..cols], k.t_shaft[i]);
-            speed_max = speed_max.max(k.omega_o[i].abs());
-        }
-    }
-    if speed_max < 1e-3 {
-        return Err(IdentifyError::NotExcited {
-            test,
-            what: "output friction and inertia (the output never moves faster than 1 mrad/s)",
-        });
-    }
-    let make = |w: f64| sat_rows(&kin, |k: &Kinematics| &k.omega_o, w);
-    let (w, f) =
-        separable_fit(&lsq, make, OMEGA_SFO_RANGE).ok_or(IdentifyError::NotEnoughData {
-            test,
-            what: "output inertia and friction",
-        })?;
-    Ok(OutputSide {
-        j_o: f.x[0],
-        friction: Friction {
-            t_sf: f.x[cols],
-            omega_sf: w,
-            d_v: f.x[1],
-        },
-        delta_offset: if with_offset { delta0 + f.x[2] } else { delta0 },
         rms: f.rms(),
         rows: f.rows,
     })

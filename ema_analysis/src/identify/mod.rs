@@ -5,8 +5,9 @@
 //! * [`campaign`] — the five tests' inputs, run on the [`rig`] (plant,
 //!   sensors and the drives of the tests) into [`series::Series`];
 //! * [`electrical`] — `R`, `L` (tests 1, 2); [`bemf`] — `λm` (test 3);
-//!   [`inertia`] with [`friction`], [`cogging`] and [`shaft`] — `Jm`,
-//!   `Jo`, sliding and viscous friction of both shafts, cogging (test 5);
+//!   [`output`] — `Jo`, output friction and the deformation's zero, in
+//!   momentum form, and [`inertia`] — `Jm`, motor friction, cogging, with
+//!   [`friction`], [`cogging`] and [`shaft`] (test 5);
 //!   [`brake`] — `kb`, `db` (test 4); [`calibration`] — phase-current
 //!   offsets from the inverter-off samples; [`lsq`] — the least-squares
 //!   solver; [`report`] — the Table 3 comparison; [`fitted`] — measured vs
@@ -29,14 +30,15 @@ pub mod fitted;
 pub mod friction;
 pub mod inertia;
 pub mod lsq;
+pub mod output;
 pub mod report;
 pub mod rig;
 pub mod series;
 pub mod shaft;
 
-pub use report::{table, ParamRow, PARAMETER_NAMES};
+pub use report::{spread, table, ParamRow, Spread, PARAMETER_NAMES};
 pub use series::Series;
-pub use shaft::Design;
+pub use shaft::{DeltaZero, Design};
 
 use campaign::Run;
 use cogging::Harmonic;
@@ -149,8 +151,8 @@ pub struct Identified {
     pub cogging: Vec<Harmonic>,
     /// Whether `cogging` was identified.
     pub cogging_identified: bool,
-    /// Zero offset of the measured deformation `θm/τg − θo` found by test 5 [rad] (0 without it).
-    pub delta_offset: f64,
+    /// Zero of the measured deformation `θm/τg − θo` found by test 5 (0 without it).
+    pub delta_zero: DeltaZero,
     /// Secondary estimates.
     pub checks: Vec<Check>,
 }
@@ -242,8 +244,8 @@ pub fn identify(series: &[Series], prior: &ModelParams) -> Result<Identified, Id
     let (ms, os) = if t5.is_empty() {
         (None, None)
     } else {
-        let o = inertia::fit_output_side(&t5, &d)?;
-        let m = inertia::fit_motor_side(&t5, &d, kt, o.delta_offset)?;
+        let o = output::fit_output_side(&t5, &d)?;
+        let m = inertia::fit_motor_side(&t5, &d, kt, &o.delta_zero)?;
         (Some(m), Some(o))
     };
     let v5 = |x: Option<f64>, fallback: f64| match x {
@@ -259,7 +261,7 @@ pub fn identify(series: &[Series], prior: &ModelParams) -> Result<Identified, Id
         .as_ref()
         .map(|s| s.cogging.clone())
         .unwrap_or(configured_cogging);
-    let delta_offset = os.as_ref().map(|o| o.delta_offset).unwrap_or(0.0);
+    let delta_zero = os.as_ref().map(|o| o.delta_zero).unwrap_or_default();
 
     // Test 4: brakes.
     let t4 = by_c(4);
@@ -269,7 +271,7 @@ pub fn identify(series: &[Series], prior: &ModelParams) -> Result<Identified, Id
             Value::configured(prior.brakes.d_b),
         )
     } else {
-        let b = brake::fit(&t4, &d, kt, &motor_friction, &cog, delta_offset)?;
+        let b = brake::fit(&t4, &d, kt, &motor_friction, &cog, &delta_zero)?;
         checks.push(Check {
             name: "J_m (test 4)".into(),
             value: b.j_m,
@@ -293,7 +295,7 @@ pub fn identify(series: &[Series], prior: &ModelParams) -> Result<Identified, Id
         k_b,
         d_b,
         cogging_identified: ms.is_some(),
-        delta_offset,
+        delta_zero,
         cogging: cog,
         checks,
     })
@@ -321,6 +323,53 @@ pub fn run_campaign(
                 progress(sum);
             };
             r.simulate(p, &report)
+        })
+        .collect()
+}
+
+/// One seed's virtual campaign and its identification.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SeedRun {
+    /// `sim.seed` (the sensors' error draws).
+    pub seed: u64,
+    /// The identification.
+    pub identified: Identified,
+    /// Its Table 3 comparison.
+    pub rows: Vec<ParamRow>,
+}
+
+/// Runs the virtual campaign and the identification for `p` once per seed
+/// (`sim.seed` set to each), seeds in parallel; results in `seeds` order.
+/// `progress(f)` with the fraction of all seeds' simulated time done.
+pub fn identify_seeds(
+    p: &ModelParams,
+    seeds: &[u64],
+    progress: &(dyn Fn(f64) + Sync),
+) -> Result<Vec<SeedRun>, IdentifyError> {
+    let done = Mutex::new(vec![0.0; seeds.len()]);
+    let n = seeds.len().max(1) as f64;
+    seeds
+        .par_iter()
+        .enumerate()
+        .map(|(i, &seed)| {
+            let mut q = p.clone();
+            q.sim.seed = seed;
+            let report = |f: f64| {
+                let sum = {
+                    let mut d = done.lock().unwrap_or_else(|e| e.into_inner());
+                    d[i] = f / n;
+                    d.iter().sum::<f64>()
+                };
+                progress(sum);
+            };
+            let series = run_campaign(&q, &report)?;
+            let identified = identify(&series, &q)?;
+            let rows = table(&identified, &q);
+            Ok(SeedRun {
+                seed,
+                identified,
+                rows,
+            })
         })
         .collect()
 }

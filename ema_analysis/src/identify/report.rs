@@ -112,3 +112,61 @@ fn rel(v: f64, t: f64) -> f64 {
         (v - t) / t.abs()
     }
 }
+
+/// The spread of one parameter over several identifications (seeds).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Spread {
+    /// Parameter name (one of [`PARAMETER_NAMES`]).
+    pub name: &'static str,
+    /// Configured value (SI).
+    #[serde(rename = "true")]
+    pub truth: f64,
+    /// Mean identified value (SI).
+    pub mean: f64,
+    /// Standard deviation of the identified values over the seeds (SI, `n − 1`).
+    pub std: f64,
+    /// Smallest relative error.
+    pub min_rel_error: f64,
+    /// Largest relative error.
+    pub max_rel_error: f64,
+    /// Largest `|relative error|`.
+    pub max_abs_rel_error: f64,
+    /// How many of the identifications are within [`SPREAD_BAND`].
+    pub within_band: usize,
+}
+
+/// The relative-error band [`Spread::within_band`] counts (10 %).
+pub const SPREAD_BAND: f64 = 0.10;
+
+/// Each parameter's spread over the tables `tables` (one per seed, rows in
+/// [`PARAMETER_NAMES`] order); empty without tables.
+pub fn spread(tables: &[Vec<ParamRow>]) -> Vec<Spread> {
+    let Some(first) = tables.first() else {
+        return Vec::new();
+    };
+    let n = tables.len() as f64;
+    first
+        .iter()
+        .enumerate()
+        .map(|(i, r0)| {
+            let rows: Vec<&ParamRow> = tables.iter().filter_map(|t| t.get(i)).collect();
+            let mean = rows.iter().map(|r| r.identified).sum::<f64>() / n;
+            let var = rows
+                .iter()
+                .map(|r| (r.identified - mean).powi(2))
+                .sum::<f64>()
+                / (n - 1.0).max(1.0);
+            let errs = rows.iter().map(|r| r.rel_error);
+            Spread {
+                name: r0.name,
+                truth: r0.truth,
+                mean,
+                std: var.sqrt(),
+                min_rel_error: errs.clone().fold(f64::INFINITY, f64::min),
+                max_rel_error: errs.clone().fold(f64::NEG_INFINITY, f64::max),
+                max_abs_rel_error: errs.clone().map(f64::abs).fold(0.0, f64::max),
+                within_band: errs.filter(|e| e.abs() <= SPREAD_BAND).count(),
+            }
+        })
+        .collect()
+}

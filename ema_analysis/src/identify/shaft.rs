@@ -7,8 +7,12 @@
 //! Ts = ks(θo) dz(δ, εp/2) + ds (ωm/τg − ωo)          in contact (|δ| > εp/2), else 0   [N·m]
 //! ks(θo) = ksmin + γk (θomax² − θo²)   (ksmin beyond the stroke)
 //! ```
+//!
+//! The laws are the model's own ([`ema_model::plant::drivetrain`]); this
+//! module only holds the design data they take.
 
 use ema_model::params::ModelParams;
+use ema_model::plant::drivetrain;
 
 /// The known (design / FEM / datasheet) constants the estimators use.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -54,15 +58,10 @@ impl Design {
         delta.abs() > 0.5 * self.freeplay
     }
 
-    /// Stiffness `ks(θo)` [N·m/rad].
+    /// Stiffness `ks(θo)` [N·m/rad] (the model's law,
+    /// [`ema_model::plant::drivetrain::stiffness`]).
     pub fn stiffness(&self, theta_o: f64) -> f64 {
-        let x2 = theta_o * theta_o;
-        let m2 = self.theta_o_max * self.theta_o_max;
-        if x2 >= m2 {
-            self.k_s_min
-        } else {
-            self.k_s_min + self.gamma_k * (m2 - x2)
-        }
+        drivetrain::stiffness(theta_o, self.k_s_min, self.gamma_k, self.theta_o_max)
     }
 
     /// `Ts` [N·m] from angles [rad] and speeds [rad/s].
@@ -75,12 +74,39 @@ impl Design {
     }
 
     /// `Ts` [N·m] at deformation `delta` [rad], output angle `theta_o`
-    /// [rad] and deformation rate `d_omega = ωm/τg − ωo` [rad/s].
+    /// [rad] and deformation rate `d_omega = ωm/τg − ωo` [rad/s] (the
+    /// model's law, [`ema_model::plant::drivetrain::shaft_torque`]).
     pub fn shaft_torque_at(&self, delta: f64, theta_o: f64, d_omega: f64) -> f64 {
-        let half = 0.5 * self.freeplay;
-        if delta.abs() <= half {
-            return 0.0;
-        }
-        self.stiffness(theta_o) * (delta - half * delta.signum()) + self.d_s * d_omega
+        drivetrain::shaft_torque(
+            delta,
+            d_omega,
+            self.stiffness(theta_o),
+            self.d_s,
+            0.5 * self.freeplay,
+        )
+    }
+}
+
+/// The zero of the measured deformation `δ = θm/τg − θo` [rad]: what the
+/// two encoders' zero errors and the output encoder's nonlinearity over
+/// the test's stroke leave in it, `δ0(θo) = offset + slope · θo`. The
+/// true deformation is `δ − δ0(θo)`; both terms are 0 with ideal sensors.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct DeltaZero {
+    /// `δ0` at `θo = 0` [rad].
+    pub offset: f64,
+    /// `dδ0/dθo` [rad/rad].
+    pub slope: f64,
+}
+
+impl DeltaZero {
+    /// A constant offset [rad].
+    pub fn constant(offset: f64) -> Self {
+        Self { offset, slope: 0.0 }
+    }
+
+    /// `δ0(θo)` [rad].
+    pub fn at(&self, theta_o: f64) -> f64 {
+        self.offset + self.slope * theta_o
     }
 }

@@ -68,13 +68,7 @@ impl ModelParams {
     #[inline]
     pub fn k_s(&self, theta_o: f64) -> f64 {
         let d = &self.drivetrain;
-        let x2 = theta_o * theta_o;
-        let m2 = d.theta_o_max * d.theta_o_max;
-        if x2 >= m2 {
-            d.k_s_min
-        } else {
-            d.k_s_min + d.gamma_k * (m2 - x2)
-        }
+        crate::plant::drivetrain::stiffness(theta_o, d.k_s_min, d.gamma_k, d.theta_o_max)
     }
 
     /// Largest voltage the inverter can apply on one axis [V]:

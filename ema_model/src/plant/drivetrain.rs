@@ -4,6 +4,7 @@
 //! δ   = θm/τg − θo              (output-referred deformation)
 //! δfp = dz(δ, εp/2)
 //! Ts  = ks(θo) δfp + ds (ωm/τg − ωo)    (damping only in contact, |δ| > εp/2)
+//! ks(θo) = ksmin + γk (θomax² − θo²)     (ksmin beyond the working stroke)
 //! ```
 
 /// Dead zone `dz(x, a)`: `x − a` above `a`, `x + a` below `−a`, else 0.
@@ -15,6 +16,20 @@ pub fn dead_zone(x: f64, a: f64) -> f64 {
         x + a
     } else {
         0.0
+    }
+}
+
+/// Drivetrain stiffness `ks(θo) = ksmin + γk (θomax² − θo²)` [N·m/rad] at
+/// output angle `theta_o` [rad], `ksmin` [N·m/rad] beyond the working
+/// stroke `|θo| > θomax` [rad]; `gamma_k` in N·m/rad³.
+#[inline]
+pub fn stiffness(theta_o: f64, k_s_min: f64, gamma_k: f64, theta_o_max: f64) -> f64 {
+    let x2 = theta_o * theta_o;
+    let m2 = theta_o_max * theta_o_max;
+    if x2 >= m2 {
+        k_s_min
+    } else {
+        k_s_min + gamma_k * (m2 - x2)
     }
 }
 

@@ -16,8 +16,8 @@ use crate::offline::OfflineError;
 use crate::plots::{self, Panel, Series as PlotSeries};
 use crate::progress::Progress;
 use ema_analysis::identify::{
-    fitted::fitted, identify, report::unit, run_campaign, table, Design, Identified, ParamRow,
-    Series,
+    fitted::fitted, identify, identify_seeds, report::unit, report::SPREAD_BAND, run_campaign,
+    spread, table, Design, Identified, ParamRow, Series,
 };
 use ema_model::params::{ModelParams, SensorProfile};
 use serde_json::json;
@@ -29,6 +29,8 @@ use std::sync::Mutex;
 pub enum SensorsArg {
     /// No error, no quantisation.
     Ideal,
+    /// Quantisation at the resolutions (plus any configured bias and noise): the twin's default.
+    Quantised,
     /// Table 1: quantisation, per-sensor bias within ±accuracy and once-per-turn nonlinearity.
     Table1,
 }
@@ -38,9 +40,14 @@ pub enum SensorsArg {
 pub struct Args {
     #[command(flatten)]
     pub common: Common,
-    /// Sensor errors of the virtual tests [default: ideal].
+    /// Sensor errors of the virtual tests [default: ideal, or the
+    /// `sensors.profile` of -p / --params when given; a -p that disagrees is refused].
     #[arg(long, value_enum)]
     pub sensors: Option<SensorsArg>,
+    /// Run the virtual campaign once per seed (`sim.seed`: the sensors'
+    /// error draws), e.g. `1-5` or `1,3,7`, and print each parameter's spread.
+    #[arg(long, value_name = "LIST", conflicts_with_all = ["bag", "write_bag", "plot"])]
+    pub seeds: Option<String>,
     /// Identify from a rosbag2 bag (or a directory of bags, one per test
     /// run) holding /joint_states and /ema/currents, instead of the virtual tests.
     #[arg(long, value_name = "BAG")]
@@ -74,11 +81,12 @@ pub fn run(a: &Args) -> Result<(), OfflineError> {
             });
         }
     }
-    p.sensors.profile = match a.sensors.unwrap_or(SensorsArg::Ideal) {
-        SensorsArg::Ideal => SensorProfile::Ideal,
-        SensorsArg::Table1 => SensorProfile::Table1,
-    };
+    p.sensors.profile = sensor_profile(a, &p)?;
     p.validate()?;
+    if let Some(list) = &a.seeds {
+        let seeds = parse_seeds(list)?;
+        return run_seeds(a, &p, &seeds);
+    }
     let (series, source) = match &a.bag {
         Some(path) => (bag::read(path, a.test)?, format!("bag {}", path.display())),
         None => {
@@ -100,15 +108,235 @@ pub fn run(a: &Args) -> Result<(), OfflineError> {
     if let Some(path) = &a.plot {
         plot(path, &series, &id, &p)?;
     }
-    let sensors = match (&a.bag, p.sensors.profile) {
-        (Some(_), _) => "recorded",
-        (None, SensorProfile::Table1) => "table1",
-        _ => "ideal",
+    let sensors = match &a.bag {
+        Some(_) => "recorded",
+        None => profile_name(p.sensors.profile),
     };
     if a.common.json {
         print_json(&to_json(&rows, &id, sensors, &source, &series));
     } else {
         print_table(&rows, &id, sensors, &source);
+    }
+    Ok(())
+}
+
+/// The JSON / printed name of a sensor profile (as `--sensors` spells it).
+fn profile_name(p: SensorProfile) -> &'static str {
+    match p {
+        SensorProfile::Ideal => "ideal",
+        SensorProfile::Quantised => "quantised",
+        SensorProfile::Table1 => "table1",
+    }
+}
+
+/// The sensor profile of the virtual tests: `--sensors`; else a
+/// `-p sensors.profile=` override or the `--params` file's
+/// `sensors.profile` (already in `p`); else ideal. A `-p sensors.profile`
+/// that disagrees with `--sensors` is refused, and so is any `-p sensors.*`
+/// the chosen profile (or `--bag` data) would ignore, never dropped
+/// silently.
+fn sensor_profile(a: &Args, p: &ModelParams) -> Result<SensorProfile, OfflineError> {
+    let keys: Vec<String> = a
+        .common
+        .set
+        .iter()
+        .filter_map(|s| crate::config::split_override(s).ok())
+        .map(|(k, _)| k)
+        .filter(|k| k == "sensors" || k.starts_with("sensors."))
+        .collect();
+    if a.bag.is_some() {
+        if let Some(k) = keys.first() {
+            return Err(OfflineError::Option {
+                option: "-p",
+                reason: format!(
+                    "{k} sets the virtual sensors; --bag data comes with its own sensors"
+                ),
+            });
+        }
+        return Ok(p.sensors.profile);
+    }
+    let overridden = keys
+        .iter()
+        .any(|k| k == "sensors.profile" || k == "sensors");
+    let from_cli = a.sensors.map(|s| match s {
+        SensorsArg::Ideal => SensorProfile::Ideal,
+        SensorsArg::Quantised => SensorProfile::Quantised,
+        SensorsArg::Table1 => SensorProfile::Table1,
+    });
+    let profile = match from_cli {
+        Some(c) if overridden && c != p.sensors.profile => {
+            return Err(OfflineError::Option {
+                option: "--sensors",
+                reason: format!(
+                    "--sensors {} conflicts with -p sensors.profile={}; give one of them",
+                    profile_name(c),
+                    profile_name(p.sensors.profile)
+                ),
+            });
+        }
+        Some(c) => c,
+        None if overridden || file_sets_profile(a.common.params.as_deref())? => p.sensors.profile,
+        None => SensorProfile::Ideal,
+    };
+    // Channel settings the profile does not use.
+    let ignored: &[&str] = match profile {
+        SensorProfile::Ideal => &["resolution", "accuracy", "bias", "noise_sigma"],
+        SensorProfile::Quantised => &["accuracy"],
+        SensorProfile::Table1 => &[],
+    };
+    if let Some(k) = keys
+        .iter()
+        .find(|k| ignored.iter().any(|f| k.ends_with(&format!(".{f}"))))
+    {
+        return Err(OfflineError::Option {
+            option: "-p",
+            reason: format!(
+                "{k} has no effect with {} sensors; choose --sensors {}",
+                profile_name(profile),
+                if k.ends_with(".accuracy") {
+                    "table1"
+                } else {
+                    "quantised or table1"
+                }
+            ),
+        });
+    }
+    Ok(profile)
+}
+
+/// Whether the parameter file sets `sensors.profile` (a `sensors` mapping
+/// with a `profile` key anywhere under its node).
+fn file_sets_profile(path: Option<&Path>) -> Result<bool, OfflineError> {
+    fn find(v: &serde_yaml::Value) -> bool {
+        match v {
+            serde_yaml::Value::Mapping(m) => m.iter().any(|(k, v)| {
+                let sensors = k.as_str() == Some("sensors")
+                    && v.as_mapping()
+                        .is_some_and(|s| s.contains_key(serde_yaml::Value::from("profile")));
+                sensors || k.as_str() == Some("sensors.profile") || find(v)
+            }),
+            _ => false,
+        }
+    }
+    let Some(path) = path else {
+        return Ok(false);
+    };
+    // load_config has read and parsed it already; a failure here is not expected.
+    let text = std::fs::read_to_string(path).unwrap_or_default();
+    Ok(serde_yaml::from_str::<serde_yaml::Value>(&text)
+        .map(|v| find(&v))
+        .unwrap_or(false))
+}
+
+/// Most seeds `--seeds` takes.
+const MAX_SEEDS: usize = 1000;
+
+/// `1-5`, `1,3,7`, `2,10-12` → the seeds, in order, each once.
+fn parse_seeds(list: &str) -> Result<Vec<u64>, OfflineError> {
+    let bad = |reason: String| OfflineError::Option {
+        option: "--seeds",
+        reason,
+    };
+    let num = |t: &str| {
+        t.trim()
+            .parse::<u64>()
+            .map_err(|_| bad(format!("{t:?} is not a seed (a non-negative integer)")))
+    };
+    let mut seeds = Vec::new();
+    for item in list.split(',') {
+        let (lo, hi) = match item.split_once('-') {
+            Some((a, b)) => (num(a)?, num(b)?),
+            None => {
+                let v = num(item)?;
+                (v, v)
+            }
+        };
+        if hi < lo {
+            return Err(bad(format!("range {item:?} is empty")));
+        }
+        if hi - lo >= MAX_SEEDS as u64 || seeds.len() + ((hi - lo) as usize) >= MAX_SEEDS {
+            return Err(bad(format!("more than {MAX_SEEDS} seeds")));
+        }
+        for v in lo..=hi {
+            if !seeds.contains(&v) {
+                seeds.push(v);
+            }
+        }
+    }
+    Ok(seeds)
+}
+
+/// `--seeds`: one campaign per seed, the per-seed tables and the spread.
+fn run_seeds(a: &Args, p: &ModelParams, seeds: &[u64]) -> Result<(), OfflineError> {
+    let prog = Mutex::new(Progress::new("identify"));
+    let runs = identify_seeds(p, seeds, &|f| {
+        if let Ok(mut g) = prog.lock() {
+            g.set(f);
+        }
+    })
+    .map_err(analysis_err)?;
+    let tables: Vec<Vec<ParamRow>> = runs.iter().map(|r| r.rows.clone()).collect();
+    let sp = spread(&tables);
+    let sensors = profile_name(p.sensors.profile);
+    let within = |rows: &[ParamRow]| {
+        rows.iter()
+            .filter(|r| r.rel_error.abs() <= SPREAD_BAND)
+            .count()
+    };
+    if a.common.json {
+        print_json(&json!({
+            "sensors": sensors,
+            "source": "virtual tests",
+            "seeds": seeds,
+            "band": SPREAD_BAND,
+            "per_seed": runs.iter().map(|r| json!({
+                "seed": r.seed,
+                "parameters": r.rows,
+                "within_band": within(&r.rows),
+                "delta_zero": {"offset": r.identified.delta_zero.offset, "slope": r.identified.delta_zero.slope},
+            })).collect::<Vec<_>>(),
+            "spread": sp,
+        }));
+        return Ok(());
+    }
+    println!(
+        "identification from virtual tests (sensors: {sensors}), seeds {:?}",
+        seeds
+    );
+    println!(
+        "  {:<10} {:>12} {:>12} {:>9} {:>9} {:>9} {:>6}  unit",
+        "parameter", "true", "mean", "std", "min err", "max err", "in10%"
+    );
+    for s in &sp {
+        println!(
+            "  {:<10} {:>12.5e} {:>12.5e} {:>8.3}% {:>+8.3}% {:>+8.3}% {:>3}/{:<2}  {}",
+            s.name,
+            s.truth,
+            s.mean,
+            100.0 * s.std / s.truth.abs(),
+            100.0 * s.min_rel_error,
+            100.0 * s.max_rel_error,
+            s.within_band,
+            runs.len(),
+            unit(s.name)
+        );
+    }
+    println!("  (std in % of the true value; in10%: seeds within ±10 %)");
+    for r in &runs {
+        let off: Vec<String> = r
+            .rows
+            .iter()
+            .filter(|x| x.rel_error.abs() > SPREAD_BAND)
+            .map(|x| format!("{} {:+.1}%", x.name, 100.0 * x.rel_error))
+            .collect();
+        println!(
+            "  seed {:<4} {:>2}/{} within ±10 %{}{}",
+            r.seed,
+            within(&r.rows),
+            r.rows.len(),
+            if off.is_empty() { "" } else { "; off: " },
+            off.join(", ")
+        );
     }
     Ok(())
 }
@@ -129,6 +357,7 @@ fn to_json(
 ) -> serde_json::Value {
     json!({
         "parameters": rows,
+        "delta_zero": {"offset": id.delta_zero.offset, "slope": id.delta_zero.slope},
         "sensors": sensors,
         "source": source,
         "runs": series.iter().map(|s| json!({"test": s.test, "run": s.label, "samples": s.len(), "dt": s.dt})).collect::<Vec<_>>(),
