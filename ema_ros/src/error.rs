@@ -49,6 +49,15 @@ pub enum RosError {
         /// Cause.
         source: ros2_client::CreateError,
     },
+    /// No RIHS01 type hash for a type (every type the suite puts on the
+    /// wire must be in the `ema_msgs` registry).
+    #[error("no RIHS01 type hash for {type_name}: {reason}")]
+    TypeHash {
+        /// `pkg/msg/Type` or `pkg/srv/Type`.
+        type_name: String,
+        /// Why.
+        reason: String,
+    },
     /// The signal handler could not be installed.
     #[error("cannot install the SIGINT/SIGTERM handler: {0}")]
     Signal(#[from] ctrlc::Error),

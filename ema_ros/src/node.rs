@@ -24,16 +24,40 @@ fn split_type(type_name: &str) -> (&str, &str) {
     (package, base)
 }
 
-/// The `ros2-client` type name of a message type.
-pub fn message_type_name<T: RosType>() -> MessageTypeName {
-    let (package, base) = split_type(T::TYPE_NAME);
-    MessageTypeName::new(package, base)
+/// The RIHS01 type hash of `type_name` (`pkg/msg/Type`, `pkg/srv/Type`),
+/// as rosidl computes it, from the `ema_msgs` registry.
+fn type_hash(type_name: &str) -> Result<String, RosError> {
+    ema_msgs::registry::type_hash(type_name).map_err(|e| RosError::TypeHash {
+        type_name: type_name.to_owned(),
+        reason: e.to_string(),
+    })
 }
 
-/// The `ros2-client` type name of a service type.
-pub fn service_type_name<S: RosService>() -> ServiceTypeName {
+fn bad_hash(type_name: &str, e: impl std::fmt::Display) -> RosError {
+    RosError::TypeHash {
+        type_name: type_name.to_owned(),
+        reason: e.to_string(),
+    }
+}
+
+/// The `ros2-client` type name of a message type, with its RIHS01 type
+/// hash, which every endpoint of the type announces in discovery (as rmw
+/// does since Iron: `ros2 topic info -v` shows it).
+pub fn message_type_name<T: RosType>() -> Result<MessageTypeName, RosError> {
+    let (package, base) = split_type(T::TYPE_NAME);
+    MessageTypeName::new(package, base)
+        .with_type_hash(&type_hash(T::TYPE_NAME)?)
+        .map_err(|e| bad_hash(T::TYPE_NAME, e))
+}
+
+/// The `ros2-client` type name of a service type, with the RIHS01 hash of
+/// the service type (announced on its request and reply endpoints, as
+/// rmw_fastrtps does).
+pub fn service_type_name<S: RosService>() -> Result<ServiceTypeName, RosError> {
     let (package, base) = split_type(S::TYPE_NAME);
     ServiceTypeName::new(package, base)
+        .with_type_hash(&type_hash(S::TYPE_NAME)?)
+        .map_err(|e| bad_hash(S::TYPE_NAME, e))
 }
 
 /// Node options of the suite: rosout logging on, the six parameter
@@ -138,7 +162,7 @@ impl RosNode {
         let what = format!("{kind} {resolved} [{}]", T::TYPE_NAME);
         match self
             .node
-            .create_topic(&resolved, message_type_name::<T>(), qos)
+            .create_topic(&resolved, message_type_name::<T>()?, qos)
         {
             Ok(topic) => Ok((topic, what)),
             Err(source) => Err(RosError::Entity { what, source }),
@@ -181,7 +205,7 @@ impl RosNode {
             .create_server(
                 SERVICE_MAPPING,
                 &resolved,
-                &service_type_name::<S>(),
+                &service_type_name::<S>()?,
                 qos.clone(),
                 qos.clone(),
             )
@@ -207,7 +231,7 @@ impl RosNode {
             .create_client(
                 SERVICE_MAPPING,
                 &resolved,
-                &service_type_name::<S>(),
+                &service_type_name::<S>()?,
                 qos.clone(),
                 qos.clone(),
             )
@@ -229,10 +253,25 @@ mod tests {
 
     #[test]
     fn type_names_map_to_ros2_client() {
-        let t = message_type_name::<JointState>();
+        let t = message_type_name::<JointState>().unwrap();
         assert_eq!(t.dds_msg_type(), "sensor_msgs::msg::dds_::JointState_");
-        let s = service_type_name::<Trigger>();
+        let s = service_type_name::<Trigger>().unwrap();
         assert_eq!((s.package_name(), s.type_name()), ("std_srvs", "Trigger"));
+    }
+
+    // Published values: Jazzy's share/std_srvs/srv/Trigger.json and
+    // share/sensor_msgs/msg/JointState.json (the service's own hash, not
+    // its _Request's, is what rmw_fastrtps announces).
+    #[test]
+    fn type_names_carry_the_rosidl_hashes() {
+        assert_eq!(
+            message_type_name::<JointState>().unwrap().type_hash(),
+            Some("RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e")
+        );
+        assert_eq!(
+            service_type_name::<Trigger>().unwrap().type_hash(),
+            Some("RIHS01_eeff2cd6fa5ad9d27cdf4dec64818317839b62f212a91e6b5304b634b2062c5f")
+        );
     }
 
     #[test]
