@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import contextlib
 import json
+import sys
 import time
 from pathlib import Path
 
@@ -121,13 +122,16 @@ def test_ros2client_no_clock_topic_in_realtime_mode(release_binary, processes, r
 # --------------------------------------------------------------------------- type hashes (defect 5)
 
 def rosidl_type_hash(ros_type: str) -> str:
-    """The RIHS01 hash rosidl generated for ``pkg/msg/Type`` or ``pkg/srv/Type``
-    (``share/<pkg>/<kind>/<Type>.json`` of the installed interface package)."""
-    import ament_index_python
-
+    """The RIHS01 hash rosidl generated for ``pkg/msg/Type``, ``pkg/srv/Type``
+    or ``pkg/srv/Type_Request`` / ``_Response`` (``type_hashes`` in
+    ``share/<pkg>/<kind>/<Type>.json`` of the interface package installed in
+    the venv, where the ``ros-jazzy-*`` wheels and ``ema_msgs`` put it)."""
     pkg, kind, base = ros_type.split("/")
-    share = Path(ament_index_python.get_package_share_directory(pkg))
-    data = json.loads((share / kind / f"{base}.json").read_text())
+    if kind == "srv":
+        for suffix in ("_Request", "_Response"):
+            base = base.removesuffix(suffix)
+    path = Path(sys.prefix) / "share" / pkg / kind / f"{base}.json"
+    data = json.loads(path.read_text())
     for entry in data["type_hashes"]:
         if entry["type_name"] == ros_type:
             return entry["hash_string"]
@@ -135,16 +139,10 @@ def rosidl_type_hash(ros_type: str) -> str:
 
 
 def ros_type_of(dds_type: str) -> str:
-    """``pkg::msg::dds_::Type_`` -> ``pkg/msg/Type``; a service's request and
-    reply type -> the service type ``pkg/srv/Type``, whose hash rmw announces
-    on both."""
+    """``pkg::msg::dds_::Type_`` -> ``pkg/msg/Type``;
+    ``pkg::srv::dds_::Type_Request_`` -> ``pkg/srv/Type_Request``."""
     pkg, kind, _dds, base = dds_type.split("::")
-    base = base[:-1]
-    if kind == "srv":
-        for suffix in ("_Request", "_Response"):
-            if base.endswith(suffix):
-                base = base[: -len(suffix)]
-    return f"{pkg}/{kind}/{base}"
+    return f"{pkg}/{kind}/{base[:-1]}"
 
 
 def node_endpoints(node, nodes: set[tuple[str, str]]) -> list[tuple[str, str, object]]:
@@ -177,8 +175,11 @@ def test_ros2client_type_hashes_equal_rosidls(release_binary, processes, ros_dom
         time.sleep(SETTLE)
         endpoints = node_endpoints(node, ours)
         own = node_endpoints(node, {(node.get_name(), "/")})
+        # rmw_fastrtps announces a service's request and reply types' hashes.
         assert {str(i.topic_type_hash) for t, _k, i in own if t.endswith("probe_triggerRequest")} \
-            == {rosidl_type_hash("std_srvs/srv/Trigger")}, "rclpy announces the service type's hash"
+            == {rosidl_type_hash("std_srvs/srv/Trigger_Request")}
+        assert {str(i.topic_type_hash) for t, _k, i in own if t.endswith("probe_triggerReply")} \
+            == {rosidl_type_hash("std_srvs/srv/Trigger_Response")}
         assert {str(i.topic_type_hash) for t, _k, i in own if t.endswith("probe_joint_states")} \
             == {rosidl_type_hash("sensor_msgs/msg/JointState")}
         node.destroy_service(probe_srv)

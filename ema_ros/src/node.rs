@@ -50,13 +50,15 @@ pub fn message_type_name<T: RosType>() -> Result<MessageTypeName, RosError> {
         .map_err(|e| bad_hash(T::TYPE_NAME, e))
 }
 
-/// The `ros2-client` type name of a service type, with the RIHS01 hash of
-/// the service type (announced on its request and reply endpoints, as
-/// rmw_fastrtps does).
+/// The `ros2-client` type name of a service type, with the RIHS01 hashes
+/// of its request and response types (announced on its request and reply
+/// endpoints, as rmw_fastrtps does).
 pub fn service_type_name<S: RosService>() -> Result<ServiceTypeName, RosError> {
     let (package, base) = split_type(S::TYPE_NAME);
+    let request = type_hash(&format!("{}_Request", S::TYPE_NAME))?;
+    let response = type_hash(&format!("{}_Response", S::TYPE_NAME))?;
     ServiceTypeName::new(package, base)
-        .with_type_hash(&type_hash(S::TYPE_NAME)?)
+        .with_type_hashes(&request, &response)
         .map_err(|e| bad_hash(S::TYPE_NAME, e))
 }
 
@@ -260,17 +262,22 @@ mod tests {
     }
 
     // Published values: Jazzy's share/std_srvs/srv/Trigger.json and
-    // share/sensor_msgs/msg/JointState.json (the service's own hash, not
-    // its _Request's, is what rmw_fastrtps announces).
+    // share/sensor_msgs/msg/JointState.json (rmw_fastrtps announces the
+    // _Request and _Response hashes on a service's endpoints).
     #[test]
     fn type_names_carry_the_rosidl_hashes() {
         assert_eq!(
             message_type_name::<JointState>().unwrap().type_hash(),
             Some("RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e")
         );
+        let trigger = service_type_name::<Trigger>().unwrap();
         assert_eq!(
-            service_type_name::<Trigger>().unwrap().type_hash(),
-            Some("RIHS01_eeff2cd6fa5ad9d27cdf4dec64818317839b62f212a91e6b5304b634b2062c5f")
+            trigger.request_type_hash(),
+            Some("RIHS01_d010825374ce8918e72bfd826c82603e60f45419e932ea976f807b74a863a199")
+        );
+        assert_eq!(
+            trigger.response_type_hash(),
+            Some("RIHS01_2d946c21e2fc3f1e9ca6986a8191d85fcc70097a8bb7771a053564bc47009cdf")
         );
     }
 

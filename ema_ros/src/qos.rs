@@ -6,7 +6,7 @@
 //! |---|---|
 //! | commands (`ema/flap_cmd`, `ema/load_cmd`), state topics, diagnostics | [`reliable`]`(10)`: reliable, volatile, keep-last 10, like rclpy's default |
 //! | `/clock` | [`best_effort`]`(1)` |
-//! | services | [`service`]: reliable, volatile, keep-last 10 (rmw's services default) |
+//! | services | [`service`]: reliable, volatile, keep-last 10 (rmw's services default); a reply waits up to [`SERVICE_REPLY_WAIT`] for a fresh client's reply reader |
 //!
 //! A reliable publisher's `publish` waits up to 100 ms when its send window
 //! is full ([`WhenFull::DEFAULT`]); in async code use `async_publish`, or
@@ -57,10 +57,21 @@ pub fn best_effort(depth: usize) -> QosProfile {
     base(depth).reliability(Reliability::BestEffort)
 }
 
-/// Services (both directions): reliable, volatile, keep-last 10.
+/// Services (both directions): reliable, volatile, keep-last 10. The
+/// reliability wait is [`SERVICE_REPLY_WAIT`]: the patched `ros2-client`
+/// server holds a reply to a fresh client until its reply writer has matched
+/// the client's reply reader, for up to that long (a reply sent before the
+/// match is lost).
 pub fn service() -> QosProfile {
-    base(10)
+    base(10).reliability(Reliability::Reliable {
+        when_full: WhenFull::Wait(SERVICE_REPLY_WAIT),
+    })
 }
+
+/// How long a service reply may wait for the requesting client's reply
+/// reader to be matched (rmw_fastrtps waits its 100 ms default; longer here
+/// so that a slow, loaded machine still answers a fresh client's first call).
+pub const SERVICE_REPLY_WAIT: Duration = Duration::from_secs(1);
 
 /// The suite's default depth for reliable topics.
 pub const DEFAULT_DEPTH: usize = 10;
@@ -88,5 +99,11 @@ mod tests {
             }
         );
         assert_eq!(WhenFull::DEFAULT, WhenFull::Wait(PUBLISH_WAIT));
+        assert_eq!(
+            service().reliability,
+            Reliability::Reliable {
+                when_full: WhenFull::Wait(SERVICE_REPLY_WAIT)
+            }
+        );
     }
 }
