@@ -45,6 +45,7 @@ ema_twin:
     inverter:
       v_dc: 28.0            # DC bus = Vmax [V]
       voltage_limit: per_axis   # per_axis | vector [A18]
+      voltage_hold: rotor       # rotor | stationary: frame the voltage is held in over Ts [A19]
       damper_fitted: true
       r_d: 15.0             # BEMF damper resistance per phase [ohm] [A1]
       disabled_model: open_circuit  # [A2]

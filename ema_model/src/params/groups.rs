@@ -167,6 +167,19 @@ pub enum VoltageLimit {
     Vector,
 }
 
+/// How the inverter holds the voltage between two COM updates `[A19]`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum VoltageHold {
+    /// `(vd, vq)` constant in the rotor dq frame over `Ts` (an averaged dq
+    /// model; the reference figures use it).
+    Rotor,
+    /// The stationary-frame vector `vαβ = e^{jθe(t_k)} (vd + j vq)` constant
+    /// over `Ts` while the rotor turns (a PWM inverter's fixed duty cycles):
+    /// in the rotor frame the applied vector is `e^{−j nd (θm(t) − θm(t_k))} (vd + j vq)`.
+    Stationary,
+}
+
 /// What the phases do when the inverter is off and no damper is fitted `[A2]`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -183,6 +196,8 @@ pub struct InverterParams {
     pub v_dc: f64,
     /// Voltage limit `[A18]`. Default `per_axis`.
     pub voltage_limit: VoltageLimit,
+    /// Voltage hold over `Ts` `[A19]`. Default `rotor`.
+    pub voltage_hold: VoltageHold,
     /// Whether the BEMF damper is fitted. Default true.
     pub damper_fitted: bool,
     /// Damper resistance per phase `Rd` `[A1]` [Ω]. Default 15.
@@ -196,6 +211,7 @@ impl Default for InverterParams {
         Self {
             v_dc: 28.0,
             voltage_limit: VoltageLimit::PerAxis,
+            voltage_hold: VoltageHold::Rotor,
             damper_fitted: true,
             r_d: 15.0,
             disabled_model: DisabledModel::OpenCircuit,

@@ -19,6 +19,14 @@
 //! Second order in `h` for the smooth parts; no allocation and one
 //! `sin_cos` per control period (cogging by phasor rotation). See `ema_twin converge` for the step
 //! study that sets the default `N`.
+//!
+//! # Voltage hold `[A19]`
+//! `inverter.voltage_hold: rotor` applies the period's `(vd, vq)` unchanged
+//! in the rotor frame. `stationary` holds the stationary-frame vector: each
+//! half step applies `e^{−j nd (θm,mid − θm(t_k))} (vd + j vq)` with `θm,mid`
+//! the rotor angle at the middle of that half step (the drift is linear in
+//! time there), the phasor carried from half step to half step by small
+//! rotations ([`crate::trig::small_rotation`], no `sin_cos`).
 
 pub mod brakes;
 pub mod drivetrain;
@@ -27,8 +35,8 @@ pub mod loads;
 pub mod pmsm;
 pub mod thermal;
 
-use crate::params::{ModelParams, MotorParams};
-use crate::trig::{Phasor, PowerTable};
+use crate::params::{ModelParams, MotorParams, VoltageHold};
+use crate::trig::{small_rotation, Phasor, PowerTable};
 pub use brakes::Brakes;
 pub use loads::Loads;
 pub use pmsm::Currents;
@@ -70,6 +78,8 @@ struct Consts {
     r20: f64,
     r_temp_coeff: f64,
     r_d: f64,
+    /// `inverter.voltage_hold == stationary` `[A19]`.
+    stationary_hold: bool,
     nd: f64,
     lambda_m: f64,
     kt: f64,
@@ -100,10 +110,11 @@ struct Consts {
     cogging: Cogging,
 }
 
-/// Per-control-period input of the plant (zero-order hold).
+/// Per-control-period input of the plant (zero-order hold in the frame
+/// `inverter.voltage_hold` selects `[A19]`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PlantInput {
-    /// Voltages in the true rotor frame [V] (used when enabled).
+    /// Voltages in the true rotor frame at `t_k` [V] (used when enabled).
     pub vd: f64,
     /// Quadrature voltage [V].
     pub vq: f64,
@@ -143,6 +154,8 @@ pub struct Plant {
     pub copper_energy: f64,
     /// Cache of `(θm, e^{jθm})`.
     z_m: (f64, Phasor),
+    /// Rotor-frame voltages of the last half step [V] (`[A19]`).
+    pub v_applied: (f64, f64),
 }
 
 impl Plant {
@@ -157,6 +170,7 @@ impl Plant {
             r20: m.r,
             r_temp_coeff: m.r_temp_coeff,
             r_d: p.inverter.r_d,
+            stationary_hold: p.inverter.voltage_hold == VoltageHold::Stationary,
             nd: m.pole_pairs as f64,
             lambda_m: m.lambda_m,
             kt: p.kt(),
@@ -195,6 +209,7 @@ impl Plant {
             brake_at: None,
             copper_energy: 0.0,
             z_m: (f64::NAN, Phasor { c: 1.0, s: 0.0 }),
+            v_applied: (0.0, 0.0),
         }
     }
 
@@ -264,11 +279,13 @@ impl Plant {
         let i0 = self.state.i;
         let theta_m0 = self.state.theta_m;
         let z_m0 = self.motor_phasor();
+        // e^{−j nd (θm − θm(t_k))} at the sub-step's start (stationary hold).
+        let mut z_hold = Phasor { c: 1.0, s: 0.0 };
         for _ in 0..self.c.substeps {
             if self.brake_at == Some(self.substep) {
                 self.brakes.engage(self.state.theta_m);
             }
-            self.substep_once(input, r, t_const, theta_m0, z_m0);
+            z_hold = self.substep_once(input, r, t_const, theta_m0, z_m0, z_hold);
             self.substep += 1;
         }
         // Thermal: exact first-order update with the period's mean loss.
@@ -285,14 +302,23 @@ impl Plant {
         );
     }
 
+    /// Half a step of the currents; `z` is `e^{−j nd (θm,mid − θm(t_k))}`,
+    /// the rotation of the held vector into the rotor frame at this half
+    /// step's middle (used with the stationary hold).
     #[inline]
-    fn electrical(&mut self, input: &PlantInput, r: f64, dt: f64) {
+    fn electrical(&mut self, input: &PlantInput, r: f64, dt: f64, z: Phasor) {
         let c = &self.c;
         let s = &mut self.state;
         s.i = match input.mode {
-            InverterMode::Enabled => pmsm::cayley_step(
-                s.i, input.vd, input.vq, s.omega_m, r, c.l, c.nd, c.lambda_m, dt,
-            ),
+            InverterMode::Enabled => {
+                let (vd, vq) = if c.stationary_hold {
+                    (z.c * input.vd - z.s * input.vq, z.s * input.vd + z.c * input.vq)
+                } else {
+                    (input.vd, input.vq)
+                };
+                self.v_applied = (vd, vq);
+                pmsm::cayley_step(s.i, vd, vq, s.omega_m, r, c.l, c.nd, c.lambda_m, dt)
+            }
             InverterMode::Damper => pmsm::cayley_step(
                 s.i,
                 0.0,
@@ -308,6 +334,8 @@ impl Plant {
         };
     }
 
+    /// One sub-step; `z_hold` is the hold rotation at its start, the
+    /// return value the one at its end (see the module doc, `[A19]`).
     #[inline]
     fn substep_once(
         &mut self,
@@ -316,10 +344,19 @@ impl Plant {
         t_const: f64,
         theta_m0: f64,
         z_m0: Phasor,
-    ) {
+        z_hold: Phasor,
+    ) -> Phasor {
         let h = self.c.h;
         let hh = 0.5 * h;
-        self.electrical(input, r, hh);
+        let nd = self.c.nd;
+        let stationary = self.c.stationary_hold && input.mode == InverterMode::Enabled;
+        let theta_s = self.state.theta_m;
+        let z1 = if stationary {
+            z_hold * small_rotation(-nd * (0.5 * hh * self.state.omega_m))
+        } else {
+            z_hold
+        };
+        self.electrical(input, r, hh, z1);
         let t_harm = self.loads.next_harmonics();
         let c = &self.c;
         let s = &mut self.state;
@@ -391,7 +428,14 @@ impl Plant {
             t_shaft,
             t_ext,
         };
-        self.electrical(input, r, hh);
+        if !stationary {
+            self.electrical(input, r, hh, z_hold);
+            return z_hold;
+        }
+        // Middle of the second half: θm,mid − θs = (thm − θs) + hh ω1 / 2.
+        let z2 = z_hold * small_rotation(-nd * ((thm - theta_s) + 0.5 * hh * omega_m1));
+        self.electrical(input, r, hh, z2);
+        z_hold * small_rotation(-nd * (self.state.theta_m - theta_s))
     }
 }
 
