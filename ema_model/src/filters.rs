@@ -79,6 +79,12 @@ impl Biquad {
         y
     }
 
+    /// Coefficients `[b0, b1, b2, a1, a2]` (`a0 = 1`), e.g. for a
+    /// linearisation of the loop the section sits in.
+    pub fn coefficients(&self) -> [f64; 5] {
+        [self.b0, self.b1, self.b2, self.a1, self.a2]
+    }
+
     /// DC gain `H(1)`.
     pub fn dc_gain(&self) -> f64 {
         (self.b0 + self.b1 + self.b2) / (1.0 + self.a1 + self.a2)
@@ -118,6 +124,11 @@ impl Lowpass1 {
             dt,
             y: 0.0,
         }
+    }
+
+    /// Smoothing factor `α` at the nominal `dt`.
+    pub fn alpha(&self) -> f64 {
+        self.alpha
     }
 
     /// One sample at the nominal `dt`.

@@ -24,6 +24,16 @@ impl Ses {
         }
     }
 
+    /// The band-pass section `Δ → iq,SES` (Tustin at `Ts`).
+    pub fn filter(&self) -> &Biquad {
+        &self.filter
+    }
+
+    /// Whether SES is on.
+    pub fn enabled(&self) -> bool {
+        self.enabled
+    }
+
     /// `Δ` in the configured units `[A13]` from the COM motor angle `θm` and
     /// output angle `θo` [rad].
     #[inline]

@@ -9,12 +9,14 @@
 //! | `montecarlo` | [`montecarlo`] |
 //! | `montecarlo-merge` | [`merge`] |
 //! | `report` | [`report`] |
+//! | `stability` | [`stability`] |
 
 pub mod compliance;
 pub mod identify;
 pub mod merge;
 pub mod montecarlo;
 pub mod report;
+pub mod stability;
 pub mod sweep;
 
 use crate::offline::OfflineError;
@@ -35,6 +37,8 @@ pub enum AnalysisCommand {
     MontecarloMerge(merge::Args),
     /// Regenerate docs/report.md and its figures.
     Report(report::Args),
+    /// Discrete linearisation of the closed loops: poles, gain and phase margins.
+    Stability(stability::Args),
 }
 
 /// Runs an analysis subcommand.
@@ -46,5 +50,6 @@ pub fn run(cmd: &AnalysisCommand) -> Result<(), OfflineError> {
         AnalysisCommand::Montecarlo(a) => montecarlo::run(a),
         AnalysisCommand::MontecarloMerge(a) => merge::run(a),
         AnalysisCommand::Report(a) => report::run(a),
+        AnalysisCommand::Stability(a) => stability::run(a),
     }
 }

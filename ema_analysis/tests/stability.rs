@@ -1,0 +1,163 @@
+//! `ema_analysis::stability`: the discrete linearisation of the COM lane's
+//! loops, against an independent linearisation's figures and against the
+//! nonlinear twin's own speed-loop rig (identification test 5's bench with
+//! Table 4's speed PI).
+
+use ema_analysis::identify::rig::{Drive, Rig, RigSetup};
+use ema_analysis::stability::{
+    analyse, current_loop, hold, ses_figures, ses_response, speed_loop, Friction,
+};
+use ema_model::params::{SensorProfile, SesDeltaUnits};
+use ema_model::ModelParams;
+
+/// The speed-loop mode is near 600 rad/s (~97 Hz).
+const MODE: f64 = 600.0;
+
+fn ideal() -> ModelParams {
+    let mut p = ModelParams::embedded_default();
+    p.sensors.profile = SensorProfile::Ideal;
+    p
+}
+
+/// An independent discrete linearisation (ZOH plant, forward-Euler PIs,
+/// backward difference + 1 kHz low-pass) found the speed-loop pole pair at
+/// +13.5 ± 605j 1/s near ωm = 0, −53 1/s at 20 rad/s, unstable below about
+/// 8 rad/s and above about 50 rad/s, stable from 10 to 40 rad/s.
+#[test]
+fn speed_loop_pole_pair_matches_the_independent_linearisation() {
+    let p = ideal();
+    let at = |w: f64| speed_loop(&p, w).unwrap().pole_near(MODE).unwrap();
+    let z = at(0.0);
+    assert!((z[0] - 13.5).abs() < 2.0 && (z[1] - 605.0).abs() < 10.0, "ωm = 0: {z:?}");
+    let z = at(20.0);
+    assert!((z[0] + 53.0).abs() < 5.0, "ωm = 20: {z:?}");
+    for w in [0.0, 5.0, 60.0, 100.0] {
+        assert!(at(w)[0] > 0.0, "unstable at {w} rad/s: {:?}", at(w));
+    }
+    for w in [10.0, 20.0, 40.0] {
+        assert!(at(w)[0] < 0.0, "stable at {w} rad/s: {:?}", at(w));
+    }
+    // The crossings: below ~8 rad/s and above ~50 rad/s.
+    assert!(at(7.0)[0] > 0.0 && at(9.0)[0] < 0.0, "{:?} {:?}", at(7.0), at(9.0));
+    assert!(at(45.0)[0] < 0.0 && at(55.0)[0] > 0.0, "{:?} {:?}", at(45.0), at(55.0));
+}
+
+/// Peak-to-peak / 2 of the motor speed over the last 0.1 s of a 0.6 s
+/// speed-loop run at `omega_ref`, and its zero-crossing frequency [rad/s].
+fn rig_oscillation(p: &ModelParams, omega_ref: f64) -> (f64, f64) {
+    let setup = RigSetup {
+        test: 5,
+        theta_m0: 0.0,
+        brakes: false,
+        drag: false,
+        speed_pi: None, // Table 4
+    };
+    let mut rig = Rig::new(p, setup, "speed").unwrap();
+    let n = (0.6 / p.sim.ts).round() as usize;
+    for _ in 0..n {
+        rig.step(Drive::Speed { omega_ref });
+    }
+    let s = rig.finish();
+    let tail = &s.omega_m[n - (0.1 / p.sim.ts).round() as usize..];
+    let (lo, hi) = tail
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &w| (a.min(w), b.max(w)));
+    let mean = tail.iter().sum::<f64>() / tail.len() as f64;
+    let crossings = tail
+        .windows(2)
+        .filter(|w| (w[0] - mean).signum() != (w[1] - mean).signum())
+        .count();
+    let freq = std::f64::consts::PI * crossings as f64 / 0.1;
+    (0.5 * (hi - lo), freq)
+}
+
+/// The pole pair's sign against the nonlinear rig: a sustained oscillation
+/// at 2 rad/s demand (unstable pair), decayed at 10 rad/s (stable pair),
+/// large at 100 rad/s (unstable pair); the rig's oscillation frequency is
+/// the pair's within 10 %.
+#[test]
+fn pole_pair_sign_change_matches_the_speed_loop_rig() {
+    let p = ideal();
+    for (w, unstable) in [(2.0, true), (10.0, false), (100.0, true)] {
+        let pair = speed_loop(&p, w).unwrap().pole_near(MODE).unwrap();
+        assert_eq!(pair[0] > 0.0, unstable, "{w} rad/s: {pair:?}");
+        let (amp, freq) = rig_oscillation(&p, w);
+        eprintln!("{w} rad/s: pair {pair:?}, rig ±{amp:.3} rad/s at {:.1} Hz", freq / 6.283185307179586);
+        if unstable {
+            assert!(amp > 1.0, "{w} rad/s: a sustained oscillation, got ±{amp}");
+            assert!((freq / pair[1] - 1.0).abs() < 0.10, "{w} rad/s: rig {freq} vs pair {}", pair[1]);
+        } else {
+            assert!(amp < 0.05 * w, "{w} rad/s: decays, got ±{amp}");
+        }
+    }
+}
+
+/// The closed q-current loop (rotor locked): the continuous model
+/// `L s² + (R + Kp) s + Ki` has ωn = 523 rad/s (83 Hz), ζ = 0.27; the
+/// discrete loop is within 3 % of that.
+#[test]
+fn closed_current_loop_poles() {
+    let p = ideal();
+    let c = current_loop(&p, 77.5);
+    let (l, r) = (p.motor.l, p.motor.r);
+    let (kp, ki) = (p.control.current.kp, p.control.current.ki);
+    let wn = (ki / l).sqrt();
+    let zeta = (r + kp) / l / (2.0 * wn);
+    let two_pi = 2.0 * std::f64::consts::PI;
+    assert!((c.natural_hz * two_pi / wn - 1.0).abs() < 0.03, "{c:?} vs {wn}");
+    assert!((c.damping / zeta - 1.0).abs() < 0.03, "{c:?} vs {zeta}");
+    // Well below the loop's natural frequency the gain is ~1; at 77.5 Hz
+    // (near ωn, ζ 0.27) it amplifies and lags.
+    assert!(c.gain > 1.5 && c.phase_deg < -30.0 && c.phase_deg > -90.0, "{c:?}");
+}
+
+/// SES (§4.4): the section's phase at its centre is −180° (a stiffness
+/// opposing Δ) and within ±20° of −180° over 70–90 Hz; the drivetrain mode
+/// at θo = 0 lies at the centre (77.5 Hz). With Δ in output radians the
+/// stiffness it adds through an ideal current loop is ~1 % of ks, in motor
+/// radians τg = 500 times more (~4× ks).
+#[test]
+fn ses_phase_at_the_drivetrain_mode() {
+    let mut p = ideal();
+    let f = ses_figures(&p);
+    assert!((f.phase_at_centre_deg.abs() - 180.0).abs() < 1.0, "{f:?}");
+    assert!((f.mode_hz[1] / f.centre_hz - 1.0).abs() < 0.01, "{f:?}");
+    let ks = p.k_s(0.0);
+    assert!(f.stiffness_at_centre / ks > 0.005 && f.stiffness_at_centre / ks < 0.02, "{f:?}");
+    for hz in [70.0, 75.0, 80.0, 85.0, 90.0] {
+        let (_, phase) = ses_response(&p, hz);
+        assert!(phase.abs() > 160.0, "{hz} Hz: SES phase {phase}°");
+    }
+    p.ses.delta_units = SesDeltaUnits::MotorRad;
+    let g = ses_figures(&p);
+    assert!((g.stiffness_at_centre / f.stiffness_at_centre - p.drivetrain.tau_g).abs() < 1e-6);
+    assert!(g.stiffness_at_centre / ks > 3.0 && g.stiffness_at_centre / ks < 6.0, "{g:?}");
+    // Through the closed current loop the SES torque lags the section by the
+    // loop's phase at the centre: no longer a stiffness there.
+    let lag = g.phase_with_current_loop_deg - g.phase_at_centre_deg;
+    let lag = (lag + 540.0) % 360.0 - 180.0;
+    assert!(lag < -30.0, "current-loop lag at the mode: {lag}");
+}
+
+/// The full hold at +0.14 rad under −100 N·m: with the output friction's
+/// tangent (stick band) the loop is stable; the report carries both
+/// friction treatments, four loops' margins, every point finite.
+#[test]
+fn hold_points_and_report() {
+    let p = ideal();
+    let t = hold(&p, Friction::Tangent).unwrap();
+    assert_eq!(t.case, "hold");
+    assert_eq!(t.margins.len(), 4);
+    let r = analyse(&p).unwrap();
+    assert_eq!(r.points.len(), 9);
+    let speeds: Vec<f64> = r.points.iter().filter(|x| x.case == "speed_loop").map(|x| x.omega_m).collect();
+    assert_eq!(speeds, vec![0.0, 5.0, 10.0, 20.0, 40.0, 60.0, 100.0]);
+    for x in &r.points {
+        assert!(x.poles.iter().all(|z| z[0].is_finite() && z[1].is_finite()), "{x:?}");
+        assert_eq!(x.stable, x.max_real < 0.0);
+    }
+    let js = serde_json::to_value(&r).unwrap();
+    let pt = &js["points"][0];
+    assert_eq!(pt["case"], "speed_loop");
+    assert!(pt["poles"][0].as_array().unwrap().len() == 2);
+}
