@@ -99,13 +99,14 @@ def test_sweep_and_compliance_json(processes, release_binary, tmp_path: Path):
 def test_report_quick_writes_every_section(processes, release_binary, tmp_path: Path):
     code, p = run(processes, release_binary, "report", "report", "--quick", "--out", tmp_path,
                   timeout=300.0)
+    # Every section must be generated: exit 0 and no MISSING marker.
+    assert code == 0, p.tail()
     md = (tmp_path / "report.md").read_text()
+    assert "MISSING" not in md, [line for line in md.splitlines() if "MISSING" in line]
     for head in ("## 1. Failure transient", "## 2. Nominal holds", "## 3. Step-size convergence",
                  "## 4. Virtual identification", "## 5. Load-disturbance rejection",
                  "## 6. Failure-transient sweeps", "## 7. Monitor robustness", "### 7.1 Sharding check"):
         assert head in md, head
-    # Exit 0 only when every section is complete; otherwise 2 and MISSING is visible.
-    assert (code == 0) == ("MISSING" not in md), p.tail()
     for line in md.splitlines():
         if line.startswith("![") and "](report/" in line:
             target = line.split("](", 1)[1].split(")", 1)[0]

@@ -211,6 +211,18 @@ impl Twin {
         &self.mon.bank
     }
 
+    /// Clears the monitors' persistence counters and latches (the MON lane
+    /// re-armed, e.g. to observe a settled hold from a fault instant on).
+    /// Refused (returns false, nothing changes) once a fault was detected:
+    /// the reaction is latched.
+    pub fn rearm_monitors(&mut self) -> bool {
+        if self.reaction.detected() {
+            return false;
+        }
+        self.mon.bank.reset();
+        true
+    }
+
     /// The fault reaction (t_FD, first monitor, t_FC).
     pub fn reaction(&self) -> &Reaction {
         &self.reaction
