@@ -124,11 +124,13 @@ impl Run {
 /// Speed-PI gains of the test-5 speed loop.
 ///
 /// Table 4's speed PI (Kp 0.07 A·s/rad, Ki 2 A/rad) is not stable on its
-/// own around the unloaded motor: with Table 4's current loop (closed-loop
-/// poles at 83 Hz, ζ ≈ 0.27) and the speed estimate's lag (backward
-/// difference at Ts + the 1 kHz low-pass `[A11]`) the linearised loop has a
-/// pole pair at +5.7 ± 594j 1/s, and the twin's bench limit-cycles at
-/// ±30 rad/s, ±3.5 A whatever the demand. (Within the twin the position
+/// own around the unloaded motor at every speed: with Table 4's current loop
+/// (closed-loop poles at 83.6 Hz, ζ 0.25) and the speed estimate's lag
+/// (backward difference at Ts + the 1 kHz low-pass `[A11]`) the discrete
+/// linearisation (`ema_analysis::stability`, `ema_twin stability`) has the
+/// speed-loop pair at +13.4 ± 605j 1/s at ωm = 0, stable only from about 8
+/// to 50 rad/s; the bench oscillates at ~97 Hz at 2 rad/s demand, decays
+/// at 10 rad/s and oscillates widely at 100 rad/s. (Within the twin the position
 /// loop encloses it.) The bench therefore uses a slower speed PI for the
 /// speed-tracking test, `Kp = 0.02 A·s/rad`, `Ki = 0.3 A/rad` (crossover
 /// ≈ 105 rad/s, slowest oscillatory pole ζ ≈ 0.17), with Table 4's
