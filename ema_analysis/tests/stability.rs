@@ -28,7 +28,10 @@ fn speed_loop_pole_pair_matches_the_independent_linearisation() {
     let p = ideal();
     let pt = |w: f64| speed_loop(&p, w).unwrap();
     let z = pt(0.0).pole_near(MODE).unwrap();
-    assert!((z[0] - 13.5).abs() < 2.0 && (z[1] - 605.0).abs() < 10.0, "ωm = 0: {z:?}");
+    assert!(
+        (z[0] - 13.5).abs() < 2.0 && (z[1] - 605.0).abs() < 10.0,
+        "ωm = 0: {z:?}"
+    );
     // At 20 rad/s the speed-loop pair has moved up to ~640 rad/s.
     let z = pt(20.0).pole_near(640.0).unwrap();
     assert!((z[0] + 53.0).abs() < 5.0, "ωm = 20: {z:?}");
@@ -62,7 +65,9 @@ fn rig_oscillation(p: &ModelParams, omega_ref: f64) -> (f64, f64) {
     let tail = &s.omega_m[n - (0.1 / p.sim.ts).round() as usize..];
     let (lo, hi) = tail
         .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &w| (a.min(w), b.max(w)));
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &w| {
+            (a.min(w), b.max(w))
+        });
     let mean = tail.iter().sum::<f64>() / tail.len() as f64;
     let crossings = tail
         .windows(2)
@@ -83,7 +88,11 @@ fn pole_pair_sign_change_matches_the_speed_loop_rig() {
         let pt = speed_loop(&p, w).unwrap();
         assert_eq!(!pt.stable, unstable, "{w} rad/s: {:?}", pt.poles);
         let (amp, freq) = rig_oscillation(&p, w);
-        eprintln!("{w} rad/s: max Re {:+.1}, rig ±{amp:.3} rad/s at {:.1} Hz", pt.max_real, freq / 6.283185307179586);
+        eprintln!(
+            "{w} rad/s: max Re {:+.1}, rig ±{amp:.3} rad/s at {:.1} Hz",
+            pt.max_real,
+            freq / 6.283185307179586
+        );
         if unstable {
             assert!(amp > 1.0, "{w} rad/s: a sustained oscillation, got ±{amp}");
         } else {
@@ -91,7 +100,10 @@ fn pole_pair_sign_change_matches_the_speed_loop_rig() {
         }
         if w == 2.0 {
             let pair = pt.pole_near(MODE).unwrap();
-            assert!((freq / pair[1] - 1.0).abs() < 0.10, "rig {freq} rad/s vs pair {pair:?}");
+            assert!(
+                (freq / pair[1] - 1.0).abs() < 0.10,
+                "rig {freq} rad/s vs pair {pair:?}"
+            );
         }
     }
 }
@@ -109,12 +121,18 @@ fn closed_current_loop_poles() {
     let wn = (ki / l).sqrt();
     let zeta = (r + kp) / l / (2.0 * wn);
     let two_pi = 2.0 * std::f64::consts::PI;
-    assert!((c.natural_hz * two_pi / wn - 1.0).abs() < 0.03, "{c:?} vs {wn}");
+    assert!(
+        (c.natural_hz * two_pi / wn - 1.0).abs() < 0.03,
+        "{c:?} vs {wn}"
+    );
     let zeta_d = zeta - 0.5 * wn * p.sim.ts;
     assert!((c.damping - zeta_d).abs() < 0.01, "{c:?} vs {zeta_d}");
     // Well below the loop's natural frequency the gain is ~1; at 77.5 Hz
     // (near ωn, ζ 0.27) it amplifies and lags.
-    assert!(c.gain > 1.5 && c.phase_deg < -30.0 && c.phase_deg > -90.0, "{c:?}");
+    assert!(
+        c.gain > 1.5 && c.phase_deg < -30.0 && c.phase_deg > -90.0,
+        "{c:?}"
+    );
 }
 
 /// SES (§4.4): the section's phase at its centre is −180° (a stiffness
@@ -129,7 +147,10 @@ fn ses_phase_at_the_drivetrain_mode() {
     assert!((f.phase_at_centre_deg.abs() - 180.0).abs() < 1.0, "{f:?}");
     assert!((f.mode_hz[1] / f.centre_hz - 1.0).abs() < 0.01, "{f:?}");
     let ks = p.k_s(0.0);
-    assert!(f.stiffness_at_centre / ks > 0.005 && f.stiffness_at_centre / ks < 0.02, "{f:?}");
+    assert!(
+        f.stiffness_at_centre / ks > 0.005 && f.stiffness_at_centre / ks < 0.02,
+        "{f:?}"
+    );
     for hz in [70.0, 75.0, 80.0, 85.0, 90.0] {
         let (_, phase) = ses_response(&p, hz);
         assert!(phase.abs() > 160.0, "{hz} Hz: SES phase {phase}°");
@@ -137,7 +158,10 @@ fn ses_phase_at_the_drivetrain_mode() {
     p.ses.delta_units = SesDeltaUnits::MotorRad;
     let g = ses_figures(&p);
     assert!((g.stiffness_at_centre / f.stiffness_at_centre - p.drivetrain.tau_g).abs() < 1e-6);
-    assert!(g.stiffness_at_centre / ks > 3.0 && g.stiffness_at_centre / ks < 6.0, "{g:?}");
+    assert!(
+        g.stiffness_at_centre / ks > 3.0 && g.stiffness_at_centre / ks < 6.0,
+        "{g:?}"
+    );
     // Through the closed current loop the SES torque lags the section by the
     // loop's phase at the centre: no longer a stiffness there.
     let lag = g.phase_with_current_loop_deg - g.phase_at_centre_deg;
@@ -156,10 +180,18 @@ fn hold_points_and_report() {
     assert_eq!(t.margins.len(), 4);
     let r = analyse(&p).unwrap();
     assert_eq!(r.points.len(), 9);
-    let speeds: Vec<f64> = r.points.iter().filter(|x| x.case == "speed_loop").map(|x| x.omega_m).collect();
+    let speeds: Vec<f64> = r
+        .points
+        .iter()
+        .filter(|x| x.case == "speed_loop")
+        .map(|x| x.omega_m)
+        .collect();
     assert_eq!(speeds, vec![0.0, 5.0, 10.0, 20.0, 40.0, 60.0, 100.0]);
     for x in &r.points {
-        assert!(x.poles.iter().all(|z| z[0].is_finite() && z[1].is_finite()), "{x:?}");
+        assert!(
+            x.poles.iter().all(|z| z[0].is_finite() && z[1].is_finite()),
+            "{x:?}"
+        );
         assert_eq!(x.stable, x.max_real < 0.0);
     }
     let js = serde_json::to_value(&r).unwrap();

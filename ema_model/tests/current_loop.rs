@@ -67,7 +67,10 @@ fn q_current_step_matches_linear_dq_model() {
         max_err = max_err.max((plant.state.i.iq - want[k]).abs());
         overshoot = overshoot.max(plant.state.i.iq - 1.0);
     }
-    assert!(max_err < 1e-4, "largest difference {max_err} A on a 1 A step");
+    assert!(
+        max_err < 1e-4,
+        "largest difference {max_err} A on a 1 A step"
+    );
     // The closed form itself: ζ ≈ 0.27 overshoots by ~40 % and settles at 1.
     assert!(overshoot > 0.2, "overshoot {overshoot}");
     assert!((want[3999] - 1.0).abs() < 1e-9);
@@ -87,6 +90,10 @@ fn reference_distinguishes_a_gain_swap() {
         step_response(a, g, c.kp, c.ki, ts, 200),
         step_response(a, g, c.ki, c.kp, ts, 200),
     );
-    let d = x.iter().zip(&y).map(|(u, v)| (u - v).abs()).fold(0.0, f64::max);
+    let d = x
+        .iter()
+        .zip(&y)
+        .map(|(u, v)| (u - v).abs())
+        .fold(0.0, f64::max);
     assert!(d > 1e-2, "{d}");
 }

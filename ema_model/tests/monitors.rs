@@ -3,8 +3,8 @@
 //! hardover detection of §7.3.
 
 mod common;
-use ema_model::params::{Homing, OsmFilter};
 use ema_model::fault::{HardoverKind, HardoverRequest};
+use ema_model::params::{Homing, OsmFilter};
 use ema_model::scenarios::{no_progress, run_hold, run_transient, HoldLoads, LoadStep};
 use ema_model::Twin;
 
@@ -93,7 +93,11 @@ fn hardover_is_detected_and_the_reaction_follows() {
     // range of fault instants checked below.
     assert!((0.0250..=0.0273).contains(&t_fd), "t_FD {t_fd}");
     assert!((r.t_fc.unwrap() - t_fd - 0.051).abs() < 1e-9);
-    assert!((0.025..=0.030).contains(&r.dev_max), "dev max {}", r.dev_max);
+    assert!(
+        (0.025..=0.030).contains(&r.dev_max),
+        "dev max {}",
+        r.dev_max
+    );
     // Inverter off and damper on from t_FD; brakes engaged from t_FC.
     for row in &r.trace {
         assert_eq!(
@@ -177,6 +181,9 @@ fn literal_hardover_figures_across_fault_instants_in_a_settled_hold() {
         dv_lo * 1e3,
         dv_hi * 1e3
     );
-    assert!(fd_lo >= 0.0250 - 1e-9 && fd_hi <= 0.0273 + 1e-9, "t_FD {t_fds:?}");
+    assert!(
+        fd_lo >= 0.0250 - 1e-9 && fd_hi <= 0.0273 + 1e-9,
+        "t_FD {t_fds:?}"
+    );
     assert!(dv_lo >= 0.025 && dv_hi <= 0.030, "dev max {devs:?}");
 }

@@ -52,8 +52,14 @@ fn holds_agree_bit_for_bit_at_rest() {
         out
     };
     let (a, b) = (run(VoltageHold::Rotor), run(VoltageHold::Stationary));
-    assert!(a.iter().any(|x| x.i.id.abs() > 0.1), "the test drives current");
-    assert!(a.iter().all(|x| x.omega_m == 0.0), "the rotor stays at rest");
+    assert!(
+        a.iter().any(|x| x.i.id.abs() > 0.1),
+        "the test drives current"
+    );
+    assert!(
+        a.iter().all(|x| x.omega_m == 0.0),
+        "the rotor stays at rest"
+    );
     for (k, (x, y)) in a.iter().zip(&b).enumerate() {
         assert_eq!(x.i.id.to_bits(), y.i.id.to_bits(), "id at period {k}");
         assert_eq!(x.i.iq.to_bits(), y.i.iq.to_bits(), "iq at period {k}");
@@ -75,7 +81,13 @@ fn cexp(a: (f64, f64)) -> (f64, f64) {
 }
 
 /// Closed-form dq current after `t` at constant speed from `i0 = 0`.
-fn closed_form(p: &ModelParams, omega_m: f64, v0: (f64, f64), t: f64, hold: VoltageHold) -> (f64, f64) {
+fn closed_form(
+    p: &ModelParams,
+    omega_m: f64,
+    v0: (f64, f64),
+    t: f64,
+    hold: VoltageHold,
+) -> (f64, f64) {
     let (r, l) = (p.motor.r, p.motor.l);
     let we = p.motor.pole_pairs as f64 * omega_m;
     let z = (r, we * l);
@@ -124,7 +136,11 @@ fn stationary_hold_rotates_the_applied_vector_at_speed() {
         let ts = p.sim.ts;
         let i = closed_form(&p, omega_m, v0, ts, hold);
         let err = ((plant.state.i.id - i.0).powi(2) + (plant.state.i.iq - i.1).powi(2)).sqrt();
-        assert!(err < 1e-6, "{hold:?}: plant {:?} vs closed form {i:?}", plant.state.i);
+        assert!(
+            err < 1e-6,
+            "{hold:?}: plant {:?} vs closed form {i:?}",
+            plant.state.i
+        );
         // The last half step applies v0 e^{−j nd ωm (Ts − h/4)}.
         let h = ts / p.sim.substeps as f64;
         let phi = match hold {

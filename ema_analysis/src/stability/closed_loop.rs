@@ -117,7 +117,12 @@ fn pi(kp: f64, ki: f64, ts: f64, e: &Lin, z: &Lin) -> (Lin, Lin) {
 }
 
 /// Builds the closed loop for `loops` around `plant`, broken at `brk`.
-pub fn assemble(p: &ModelParams, plant: &DiscretePlant, loops: Loops, brk: Option<Break>) -> StateSpace {
+pub fn assemble(
+    p: &ModelParams,
+    plant: &DiscretePlant,
+    loops: Loops,
+    brk: Option<Break>,
+) -> StateSpace {
     let np = plant.phi.nrows();
     // Controller states after the plant's.
     let th_prev = np;

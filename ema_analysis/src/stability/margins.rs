@@ -37,7 +37,10 @@ fn deflate(a: &DMatrix<f64>, v: &DVector<f64>) -> DMatrix<f64> {
     let j = v.iamax();
     let mut t = DMatrix::identity(n, n);
     t.set_column(j, v);
-    let t_inv = t.clone().try_inverse().expect("v has a non-zero entry at j");
+    let t_inv = t
+        .clone()
+        .try_inverse()
+        .expect("v has a non-zero entry at j");
     let ap = &t_inv * a * &t;
     ap.remove_row(j).remove_column(j)
 }
@@ -119,7 +122,13 @@ pub fn margins(ss: &StateSpace, ts: f64, name: &'static str) -> Margins {
 }
 
 /// Root of `g(L(f))` between `lo` and `hi` [Hz] (a sign change), by bisection.
-fn bisect(ss: &StateSpace, ts: f64, mut lo: f64, mut hi: f64, g: &dyn Fn(Complex<f64>) -> f64) -> f64 {
+fn bisect(
+    ss: &StateSpace,
+    ts: f64,
+    mut lo: f64,
+    mut hi: f64,
+    g: &dyn Fn(Complex<f64>) -> f64,
+) -> f64 {
     let s_lo = g(loop_gain(ss, ts, lo)).signum();
     for _ in 0..50 {
         let mid = 0.5 * (lo + hi);

@@ -261,7 +261,11 @@ pub fn current_loop(p: &ModelParams, f: f64) -> CurrentLoop {
         rigid_mode: None,
     };
     let poles = margins::poles(&ss, ts);
-    let top = poles.iter().find(|x| x[1] > 0.0).copied().unwrap_or(poles[0]);
+    let top = poles
+        .iter()
+        .find(|x| x[1] > 0.0)
+        .copied()
+        .unwrap_or(poles[0]);
     let wn = (top[0] * top[0] + top[1] * top[1]).sqrt();
     // loop_gain returns −(transfer); the closed loop is its negative.
     let t = -margins::loop_gain(&ss, ts, f);

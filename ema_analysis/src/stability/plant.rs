@@ -100,7 +100,11 @@ pub const THETA_O: usize = 4;
 pub const OMEGA_O: usize = 5;
 
 /// Continuous `(Ac, Bc)` at `op`.
-pub fn continuous(p: &ModelParams, op: &OperatingPoint, friction: Friction) -> (DMatrix<f64>, DMatrix<f64>) {
+pub fn continuous(
+    p: &ModelParams,
+    op: &OperatingPoint,
+    friction: Friction,
+) -> (DMatrix<f64>, DMatrix<f64>) {
     let m = &p.motor;
     let d = &p.drivetrain;
     let n = if op.contact { 6 } else { 4 };

@@ -312,7 +312,10 @@ impl Plant {
         s.i = match input.mode {
             InverterMode::Enabled => {
                 let (vd, vq) = if c.stationary_hold {
-                    (z.c * input.vd - z.s * input.vq, z.s * input.vd + z.c * input.vq)
+                    (
+                        z.c * input.vd - z.s * input.vq,
+                        z.s * input.vd + z.c * input.vq,
+                    )
                 } else {
                     (input.vd, input.vq)
                 };

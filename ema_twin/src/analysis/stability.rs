@@ -42,7 +42,10 @@ fn opt(x: Option<f64>, prec: usize) -> String {
 }
 
 fn print_summary(r: &StabilityReport) {
-    println!("Discrete linearisation at Ts = {} s (poles as ln(z)/Ts, rad/s)", r.ts);
+    println!(
+        "Discrete linearisation at Ts = {} s (poles as ln(z)/Ts, rad/s)",
+        r.ts
+    );
     println!();
     println!(
         "| case | ωm [rad/s] | friction | stable | max Re [1/s] | pair near 600 rad/s | loop | GM [dB] @ Hz | PM [deg] @ Hz |"
