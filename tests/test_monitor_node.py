@@ -32,7 +32,9 @@ from conftest import default_qos
 READY = r"ema_monitor: ready as (\S+)"
 TWIN_READY = r"ema_twin: ready as (\S+)"
 MONITORS = ["over_speed", "over_current", "currents_consistency", "mechanical_consistency",
-            "position_deviation", "over_temperature"]
+            "position_deviation", "over_temperature",
+            # added by the project's default set (docs/model.md §4, [A20])
+            "runaway", "current_magnitude"]
 TS = 1e-4                 # sim.ts [s]: the unit of the persistence counts
 PERIOD_NS = 5_000_000     # synthetic topics: 200 Hz of their own stamps
 PERIOD = PERIOD_NS * 1e-9
@@ -337,6 +339,59 @@ def test_agrees_with_the_twins_mon_lane_during_a_hardover(release_binary, proces
     assert monitor.first_monitor == first
     assert abs(t_mon - t_twin) <= period + persistence
     assert monitor.source == "ema_monitor" and twin.source == "mon_lane"
+
+
+def test_a_command_the_twin_refuses_is_refused_by_the_monitor_too(release_binary, processes, ros):
+    """issue 9 item 7: 1e9 rad on ema/flap_cmd is beyond the end stops; the twin refuses it
+    and keeps its command, and so must the monitor (one acceptance rule, `ema_model::command`),
+    or its shaped demand ramps away and `position_deviation` false-alarms on a healthy twin."""
+    ns = "/refuse"
+    processes.start("twin_refuse", [release_binary("ema_twin"), "run", "--ros-args", "-r", f"__ns:={ns}",
+                                    "-p", "initial.theta_o:=0.1"], ready=TWIN_READY)
+    start_monitor(processes, release_binary, "monitor_refuse", ns=ns)
+    cmd = ros.node.create_publisher(Float64, f"{ns}/ema/flap_cmd", 10)
+    try:
+        with ros.reader(MonitorFlags, f"{ns}/ema_monitor/monitor_flags") as mon:
+            deadline = time.monotonic() + 20.0
+            flags = None
+            while flags is None or any(m.stale for m in flags.monitors):
+                assert time.monotonic() < deadline, f"monitor not fed by the twin: {flags}"
+                cmd.publish(Float64(data=0.1))
+                flags = mon.take(0.2) or flags
+            assert not flags.fault_detected, f"false alarm on the twin's hold: {flags}"
+            cmd.publish(Float64(data=1e9))
+            # The rate limit (0.015 rad/s) would take the monitor's demand 10 mrad away in
+            # 0.7 s; watch four times that long.
+            end = time.monotonic() + 3.0
+            seen = 0
+            while time.monotonic() < end:
+                msg = mon.take(0.1)
+                if msg is None:
+                    continue
+                seen += 1
+                latched = [m.name for m in msg.monitors if m.confirmed]
+                assert not msg.fault_detected and not latched, f"monitor latched {latched} on a healthy twin"
+            assert seen > 10, f"only {seen} monitor flags in 3 s"
+        # Both nodes publish on <ns>/diagnostics, each its own arrays: keep the latest of each.
+        seen_status = {}
+        with ros.reader(DiagnosticArray, f"{ns}/diagnostics") as diag:
+            deadline = time.monotonic() + 10.0
+            while True:
+                array = diag.take(0.2)
+                if array is not None:
+                    seen_status.update({s.name: s for s in array.status})
+                mon_inputs = seen_status.get("ema_monitor: inputs")
+                twin_status = seen_status.get("ema_twin: twin")
+                twin_inputs = seen_status.get("ema_twin: command inputs")
+                if mon_inputs is not None and twin_status is not None and twin_inputs is not None \
+                        and int(values(mon_inputs)["ema/flap_cmd bad"]) >= 1 \
+                        and int(values(twin_inputs)["flap_cmd_refused"]) >= 1:
+                    break
+                assert time.monotonic() < deadline, f"refusals not reported by both nodes: {list(seen_status)}"
+        assert float(values(mon_inputs)["flap_cmd [rad]"]) == 0.1
+        assert float(values(twin_status)["flap_cmd [rad]"]) == 0.1
+    finally:
+        ros.node.destroy_publisher(cmd)
 
 
 # --------------------------------------------------------------------------- start-up, parameters, stop

@@ -27,7 +27,9 @@ from std_srvs.srv import Trigger
 
 READY = r"ema_twin: ready as (\S+)"
 MONITORS = ["over_speed", "over_current", "currents_consistency", "mechanical_consistency",
-            "position_deviation", "over_temperature"]
+            "position_deviation", "over_temperature",
+            # added by the project's default set (docs/model.md §4, [A20])
+            "runaway", "current_magnitude"]
 TAU_G = 500.0
 THETA_RATE = 0.015  # control.theta_rate_max [rad/s]
 
@@ -198,7 +200,7 @@ def test_other_state_topics(twin, ros):
     assert all(not m.confirmed and not m.stale and m.counter_limit > 0 for m in flags.monitors)
     array = ros.wait_for_message(DiagnosticArray, "/diagnostics", timeout=5.0)
     names = [s.name for s in array.status]
-    assert names[:6] == [f"ema_twin: {m}" for m in MONITORS], names
+    assert names[:len(MONITORS)] == [f"ema_twin: {m}" for m in MONITORS], names
     assert "ema_twin: command inputs" in names and "ema_twin: twin" in names
     for s in array.status[:6]:
         assert s.hardware_id == "ema_twin"

@@ -65,7 +65,7 @@ fn deterministic_and_seeded() {
 }
 
 /// The paired variants: the literal OSM false-alarms in the Table 2 hold
-/// (docs/model.md §8) and detects no later than the low-pass one.
+/// (docs/model.md §8) and detects no later than the 0.3 Hz low-pass one.
 #[test]
 fn literal_osm_is_faster_and_false_alarms() {
     let cfg = McConfig {
@@ -73,6 +73,7 @@ fn literal_osm_is_faster_and_false_alarms() {
         holds: 1,
         hold_time: 1.0,
         t_end: 0.3,
+        osm_variants: vec!["none".into(), "0.3".into()],
         ..small()
     };
     let r = run(&cfg, ShardSpec::WHOLE);

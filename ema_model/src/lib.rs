@@ -13,6 +13,7 @@
 //! * [`scenarios`] — the reference analyses as pure functions.
 
 pub mod com;
+pub mod command;
 pub mod equilibrium;
 pub mod fault;
 pub mod filters;

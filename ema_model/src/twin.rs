@@ -107,6 +107,7 @@ pub struct Twin {
     cmd: f64,
     t_extra: f64,
     nd: f64,
+    reaction_inhibited: bool,
     last: Sample,
 }
 
@@ -148,6 +149,7 @@ impl Twin {
             cmd: theta_o,
             t_extra: 0.0,
             nd,
+            reaction_inhibited: false,
             last: Sample {
                 k: 0,
                 t: 0.0,
@@ -246,22 +248,7 @@ impl Twin {
     /// `±control.theta_cmd_max` and rate-limits it. Refused input changes
     /// nothing.
     pub fn set_flap_cmd(&mut self, theta: f64) -> Result<(), InputError> {
-        if !theta.is_finite() {
-            return Err(InputError::NonFinite {
-                what: "flap_cmd",
-                value: theta,
-            });
-        }
-        let lim = self.p.drivetrain.theta_stop;
-        if theta.abs() > lim {
-            return Err(InputError::OutOfRange {
-                what: "flap_cmd",
-                value: theta,
-                limit: lim,
-                unit: "rad",
-            });
-        }
-        self.cmd = theta;
+        self.cmd = crate::command::accept_flap_cmd(&self.p, theta)?;
         Ok(())
     }
 
@@ -326,7 +313,7 @@ impl Twin {
         let z_mon = z_e.rotated(self.nd * (s.theta_m_mon - x.theta_m));
 
         if let Some(first) = self.mon.step(self.cmd, &s, z_mon) {
-            if !self.reaction.detected() {
+            if !self.reaction.detected() && !self.reaction_inhibited {
                 let delay = self.p.brakes.engage_delay;
                 self.reaction.detect(k, t, delay, first);
                 self.plant.command_brakes(delay);
@@ -396,6 +383,18 @@ impl Twin {
         });
         self.k += 1;
         &self.last
+    }
+
+    /// While `inhibited`, the MON lane's monitors run but a confirmation
+    /// triggers no reaction (the settling pre-roll of `transient --settle`).
+    pub fn set_reaction_inhibited(&mut self, inhibited: bool) {
+        self.reaction_inhibited = inhibited;
+    }
+
+    /// Clears the MON lane's persistence counters and latches; its filters
+    /// keep the state they have in service.
+    pub fn clear_monitor_latches(&mut self) {
+        self.mon.bank.clear_latches();
     }
 
     /// The monitor that confirmed first, if any.

@@ -8,8 +8,13 @@
 //! |---|---|---|
 //! | `joint_states` (`<prefix>ema_motor`, `<prefix>ema_output`) | `ωo = ωm / τg` (motor velocity), `δ = θm / τg − θo` | over_speed, mechanical_consistency |
 //! | `joint_states` + `ema/flap_cmd` | `θdem − θo`, `θdem` = the command through the same saturation and rate limit as the MON lane | position_deviation |
-//! | `ema/currents` | `iq` (as the drive reports it), `ia + ib + ic` | over_current, currents_consistency |
+//! | `ema/currents` | `iq` (as the drive reports it), `ia + ib + ic`, `|i_αβ|` of `ia, ib, ic` | over_current, currents_consistency, current_magnitude |
+//! | `joint_states` + `ema/flap_cmd` | `sign(θo − θdem)·ωo` | runaway |
 //! | `ema/stator_temperature` | `T` [°C] | over_temperature |
+//!
+//! The quantities are derived by [`MonSignals::inputs`], the twin's MON
+//! lane's own derivation, and the command is accepted or refused by
+//! [`accept_flap_cmd`], the twin's own rule.
 //!
 //! **Time.** The samples are gathered by header stamp: the bank is updated
 //! once per stamp, when the first sample of a newer stamp arrives (or, if
@@ -34,8 +39,9 @@
 use std::time::{Duration, Instant};
 
 use ema_model::com::shaping::CommandShaper;
-use ema_model::mon::{MonitorBank, MonitorId, MonitorInputs, MonitorState};
-use ema_model::ModelParams;
+use ema_model::command::accept_flap_cmd;
+use ema_model::mon::{MonSignals, MonitorBank, MonitorId, MonitorInputs, MonitorStates};
+use ema_model::{InputError, ModelParams};
 use ema_msgs::msg::MotorCurrents;
 use ema_msgs::std_types::{JointState, Temperature, Time};
 
@@ -103,7 +109,7 @@ struct Joints {
 #[derive(Debug, Clone, Copy, Default)]
 struct Currents {
     iq: Option<f64>,
-    i_sum: Option<f64>,
+    i_abc: Option<[f64; 3]>,
     inverter_enabled: bool,
     damper_active: bool,
 }
@@ -139,6 +145,7 @@ pub fn stamp_ns(t: &Time) -> i64 {
 #[derive(Debug, Clone)]
 pub struct Checks {
     bank: MonitorBank,
+    model: ModelParams,
     inv_tau: f64,
     theta_cmd_max: f64,
     theta_rate_max: f64,
@@ -169,6 +176,7 @@ impl Checks {
         bank.update(&MonitorInputs::default(), 0);
         Checks {
             bank,
+            model: model.clone(),
             inv_tau: 1.0 / model.drivetrain.tau_g,
             theta_cmd_max: model.control.theta_cmd_max,
             theta_rate_max: model.control.theta_rate_max,
@@ -247,14 +255,14 @@ impl Checks {
     /// An `ema/currents` sample.
     pub fn on_currents(&mut self, m: &MotorCurrents, now: Instant) -> Option<Step> {
         let step = self.gather(stamp_ns(&m.header.stamp), now);
-        let sum = m.ia + m.ib + m.ic;
         self.currents = Currents {
             iq: finite(m.iq),
-            i_sum: (m.ia.is_finite() && m.ib.is_finite() && m.ic.is_finite()).then_some(sum),
+            i_abc: (m.ia.is_finite() && m.ib.is_finite() && m.ic.is_finite())
+                .then_some([m.ia, m.ib, m.ic]),
             inverter_enabled: m.inverter_enabled,
             damper_active: m.damper_active,
         };
-        let bad = self.currents.iq.is_none() || self.currents.i_sum.is_none();
+        let bad = self.currents.iq.is_none() || self.currents.i_abc.is_none();
         self.note(Input::Currents, now, Some(stamp_ns(&m.header.stamp)), bad);
         step
     }
@@ -273,14 +281,14 @@ impl Checks {
         step
     }
 
-    /// An `ema/flap_cmd` value [rad]. A non-finite value is refused (counted)
-    /// and the last valid command kept, as the twin does; no bank update.
-    pub fn on_flap_cmd(&mut self, v: f64, now: Instant) {
-        let bad = !v.is_finite();
-        self.note(Input::FlapCmd, now, None, bad);
-        if bad {
-            return;
-        }
+    /// An `ema/flap_cmd` value [rad]. A value the twin refuses (non-finite
+    /// or beyond the end stops, [`accept_flap_cmd`]) is refused here too
+    /// (counted) and the last valid command kept, as the twin does; no bank
+    /// update.
+    pub fn on_flap_cmd(&mut self, v: f64, now: Instant) -> Result<(), InputError> {
+        let accepted = accept_flap_cmd(&self.model, v);
+        self.note(Input::FlapCmd, now, None, accepted.is_err());
+        let v = accepted?;
         if self.shaper.is_none() {
             // Start the demand where the output is (or at the command).
             let start = self
@@ -296,6 +304,7 @@ impl Checks {
             ));
         }
         self.cmd = Some(v);
+        Ok(())
     }
 
     /// Whether `input` is fresh at `now` (see the module doc).
@@ -383,17 +392,16 @@ impl Checks {
             }
             _ => None,
         };
-        let x = MonitorInputs {
-            omega_o: joints.omega_m.map(|w| w * self.inv_tau),
+        let x = MonSignals {
+            theta_m: joints.theta_m,
+            omega_m: joints.omega_m,
+            theta_o: joints.theta_o,
+            i_abc: currents.i_abc,
             iq: currents.iq,
-            i_sum: currents.i_sum,
-            delta: joints
-                .theta_m
-                .zip(joints.theta_o)
-                .map(|(m, o)| m * self.inv_tau - o),
-            pos_error: theta_dem.zip(joints.theta_o).map(|(d, o)| d - o),
             temperature,
-        };
+            theta_dem,
+        }
+        .inputs(self.inv_tau);
         self.updates += 1;
         let confirmed = self
             .bank
@@ -415,7 +423,7 @@ impl Checks {
     }
 
     /// The monitors, in message order.
-    pub fn states(&self) -> &[MonitorState; 6] {
+    pub fn states(&self) -> &MonitorStates {
         self.bank.states()
     }
 

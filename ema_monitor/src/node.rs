@@ -226,12 +226,12 @@ impl Monitor<'_> {
             match r {
                 Ok((m, _)) => {
                     let now = Instant::now();
-                    self.checks.borrow_mut().on_flap_cmd(m.data, now);
-                    if !m.data.is_finite() {
+                    let answer = self.checks.borrow_mut().on_flap_cmd(m.data, now);
+                    if let Err(why) = answer {
                         if let Some(n) = refused.allow() {
                             let kept = self.checks.borrow().flap_cmd();
                             self.logger.warn(&format!(
-                                "ema/flap_cmd: refused non-finite {} ({n} more not logged); \
+                                "ema/flap_cmd: refused {} ({why}; {n} more not logged); \
                                  keeping {kept:?} rad",
                                 m.data
                             ));

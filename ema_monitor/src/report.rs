@@ -28,7 +28,7 @@ use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 use ema_msgs::msg::MonitorFlags;
 use ema_msgs::std_types::{DiagnosticArray, DiagnosticStatus, Header, Time};
 use ema_ros::monitoring::{
-    self, kv, monitor_levels, FaultFlags, MonitorDiagnostics, ERROR, OK, STALE, WARN,
+    self, kv, monitor_levels, FaultFlags, MonitorDiagnostics, MonitorLevels, ERROR, OK, STALE, WARN,
 };
 
 use crate::checks::{Checks, Input};
@@ -78,7 +78,7 @@ pub fn monitor_flags(checks: &Checks, source: &str, now: Instant) -> MonitorFlag
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Signature {
-    levels: [u8; 6],
+    levels: MonitorLevels,
     fresh: [bool; 4],
     last_bad: [bool; 4],
     detected: bool,

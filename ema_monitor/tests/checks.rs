@@ -102,7 +102,7 @@ impl Feed {
 #[test]
 fn healthy_symptom_confirmation_in_source_time() {
     let mut f = Feed::new();
-    f.checks.on_flap_cmd(0.1, f.at(f.ns));
+    f.checks.on_flap_cmd(0.1, f.at(f.ns)).unwrap();
     for _ in 0..20 {
         assert_eq!(f.period(1.0), None);
     }
@@ -135,7 +135,7 @@ fn healthy_symptom_confirmation_in_source_time() {
 #[test]
 fn up_down_persistence_falls_while_the_symptom_is_gone() {
     let mut f = Feed::new();
-    f.checks.on_flap_cmd(0.1, f.at(f.ns));
+    f.checks.on_flap_cmd(0.1, f.at(f.ns)).unwrap();
     for _ in 0..4 {
         f.period(5.0);
     }
@@ -154,7 +154,7 @@ fn missing_inputs_are_stale_never_ok() {
     // No command yet: position deviation cannot be judged.
     f.period(1.0);
     assert_eq!(monitor_level(&f.checks.states()[4]), STALE);
-    f.checks.on_flap_cmd(0.1, f.at(f.ns));
+    f.checks.on_flap_cmd(0.1, f.at(f.ns)).unwrap();
     f.period(1.0);
     assert_eq!(f.levels(), vec![OK; 6]);
     // Currents stop: after the timeout (0.1 s) only its two monitors go stale.
@@ -180,7 +180,7 @@ fn missing_inputs_are_stale_never_ok() {
         .all(|s| s.value.is_nan() && !s.symptom));
     // A confirmed monitor stays ERROR when its input goes stale.
     let mut g = Feed::new();
-    g.checks.on_flap_cmd(0.1, g.at(g.ns));
+    g.checks.on_flap_cmd(0.1, g.at(g.ns)).unwrap();
     while g.period(5.0).is_none() {}
     g.checks.flush(g.at(g.ns) + Duration::from_millis(200));
     assert_eq!(monitor_level(&g.checks.states()[1]), ERROR);
@@ -189,7 +189,7 @@ fn missing_inputs_are_stale_never_ok() {
 #[test]
 fn non_finite_and_malformed_samples_are_stale_and_counted() {
     let mut f = Feed::new();
-    f.checks.on_flap_cmd(0.1, f.at(f.ns));
+    f.checks.on_flap_cmd(0.1, f.at(f.ns)).unwrap();
     f.period(1.0);
     f.ns += PERIOD_NS;
     let now = f.at(f.ns);
@@ -213,7 +213,7 @@ fn non_finite_and_malformed_samples_are_stale_and_counted() {
     assert_eq!(monitor_level(&f.checks.states()[0]), STALE);
     assert_eq!(monitor_level(&f.checks.states()[4]), STALE);
     // A non-finite command is refused: the last valid one is kept.
-    f.checks.on_flap_cmd(f64::NAN, f.at(f.ns));
+    f.checks.on_flap_cmd(f64::NAN, f.at(f.ns)).unwrap_err();
     assert_eq!(f.checks.flap_cmd(), Some(0.1));
     assert_eq!(f.checks.stats(Input::FlapCmd).bad, 1);
     f.period(1.0);
@@ -223,7 +223,7 @@ fn non_finite_and_malformed_samples_are_stale_and_counted() {
 #[test]
 fn a_gap_in_the_inputs_is_not_symptom_time() {
     let mut f = Feed::new();
-    f.checks.on_flap_cmd(0.1, f.at(f.ns));
+    f.checks.on_flap_cmd(0.1, f.at(f.ns)).unwrap();
     f.period(5.0);
     f.period(5.0);
     assert_eq!(
@@ -284,7 +284,7 @@ fn hardover_agrees_with_the_twins_mon_lane() {
             let now = start + Duration::from_nanos(ns as u64);
             let m = &s.sensors;
             if s.k == 0 {
-                checks.on_flap_cmd(s.cmd, now);
+                checks.on_flap_cmd(s.cmd, now).unwrap();
             }
             let js = joints(ns, m.theta_m_com, m.omega_m_com, m.theta_o_com);
             // The twin's order; each period's update completes with the next.
@@ -305,7 +305,7 @@ fn hardover_agrees_with_the_twins_mon_lane() {
     let (t_fd, first) = twin_fd.unwrap();
     let d = ours.unwrap();
     let t_node = d.stamp_ns as f64 * 1e-9;
-    let persistence = f64::from(twin.monitors().state(first).counter_limit) * p.sim.ts;
+    let persistence = f64::from(twin.monitors().state(first).unwrap().counter_limit) * p.sim.ts;
     println!(
         "twin t_FD {t_fd:.4} s by {first:?}; node {t_node:.4} s by {:?}",
         d.first

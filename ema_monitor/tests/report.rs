@@ -68,7 +68,7 @@ fn flags_and_diagnostics_follow_the_checks() {
     assert!(a.status[6].message.contains("never received"));
     assert!(!d.due(&c, at(1)), "nothing changed, period not over");
 
-    c.on_flap_cmd(0.0, at(1));
+    c.on_flap_cmd(0.0, at(1)).unwrap();
     let base = 5_000_000_000;
     for k in 0..3 {
         feed(&mut c, base + k * 1_000_000, 1.0, at(2 + k as u64));

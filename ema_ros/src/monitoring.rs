@@ -27,7 +27,7 @@
 //! let p = ModelParams::default();
 //! let bank = MonitorBank::new(&p);
 //! let flags = monitor_flags(Header::default(), "mon_lane", bank.states(), &FaultFlags::default());
-//! assert_eq!(flags.monitors.len(), 6);
+//! assert_eq!(flags.monitors.len(), 8); // the paper's six and the two of [A20]
 //! let diag = MonitorDiagnostics::new("ema_twin", "ema_twin", p.sim.ts);
 //! let statuses = diag.statuses(bank.states(), bank.first_confirmed());
 //! assert_eq!(statuses[0].name, "ema_twin: over_speed");
@@ -35,7 +35,7 @@
 
 use std::fmt::Display;
 
-use ema_model::mon::{MonitorId, MonitorState};
+use ema_model::mon::{MonitorId, MonitorState, MAX_MONITORS};
 use ema_msgs::msg;
 use ema_msgs::std_types::{DiagnosticStatus, Header, KeyValue, Time};
 
@@ -83,7 +83,8 @@ pub struct FaultFlags {
 }
 
 /// The `ema_msgs/MonitorFlags` of a bank's `states` (in message order, see
-/// [`MonitorId::ALL`]), from lane `source` (`mon_lane`, or the node name).
+/// [`MonitorId::ALL`] and [`MonitorId::ADDED`]; as many entries as the set
+/// has), from lane `source` (`mon_lane`, or the node name).
 pub fn monitor_flags(
     header: Header,
     source: &str,
@@ -121,9 +122,17 @@ pub fn monitor_level(s: &MonitorState) -> u8 {
     }
 }
 
+/// The levels of a bank's monitors, in message order, padded with `u8::MAX`
+/// after the last monitor (to detect changes; `Copy`).
+pub type MonitorLevels = [u8; MAX_MONITORS];
+
 /// The levels of a bank's monitors, in message order (to detect changes).
-pub fn monitor_levels(states: &[MonitorState; 6]) -> [u8; 6] {
-    states.map(|s| monitor_level(&s))
+pub fn monitor_levels(states: &[MonitorState]) -> MonitorLevels {
+    let mut levels = [u8::MAX; MAX_MONITORS];
+    for (l, s) in levels.iter_mut().zip(states) {
+        *l = monitor_level(s);
+    }
+    levels
 }
 
 /// `OK`, `WARN`, `ERROR`, `STALE` (or `level <n>`).
@@ -262,6 +271,7 @@ mod tests {
             delta: Some(0.001),
             pos_error: Some(0.0),
             temperature: Some(20.0),
+            i_mag: Some(1.0),
         }
     }
 
@@ -278,14 +288,16 @@ mod tests {
         let mut bank = MonitorBank::new(&p);
         let d = MonitorDiagnostics::new("ema_monitor", "hw1", p.sim.ts);
         bank.update(&healthy(), 100_000);
-        assert_eq!(monitor_levels(bank.states()), [OK; 6]);
+        assert!(monitor_levels(bank.states())[..bank.states().len()]
+            .iter()
+            .all(|&l| l == OK));
         // Over-current symptom: WARN, then ERROR after 50 samples of 1e-4 s.
         let over = MonitorInputs {
             iq: Some(-5.0),
             ..healthy()
         };
         bank.update(&over, 100_000);
-        let s = d.monitor_status(bank.state(MonitorId::OverCurrent), false);
+        let s = d.monitor_status(bank.state(MonitorId::OverCurrent).unwrap(), false);
         assert_eq!(s.level, WARN);
         assert_eq!(s.name, "ema_monitor: over_current");
         assert_eq!(s.hardware_id, "hw1");
@@ -314,7 +326,7 @@ mod tests {
         let all = d.statuses(bank.states(), bank.first_confirmed());
         assert_eq!(
             all.iter().map(|s| s.level).collect::<Vec<_>>(),
-            [OK, ERROR, STALE, OK, OK, OK]
+            [OK, ERROR, STALE, OK, OK, OK, OK, OK]
         );
         assert!(all[1].message.contains("first monitor"));
         assert_eq!(values(&all[1])["first"], "true");
@@ -344,7 +356,12 @@ mod tests {
         let f = monitor_flags(Header::default(), "ema_monitor", bank.states(), &fault);
         assert_eq!(f.source, "ema_monitor");
         let names: Vec<_> = f.monitors.iter().map(|m| m.name.as_str()).collect();
-        let expected: Vec<_> = MonitorId::ALL.iter().map(|m| m.name()).collect();
+        // The default set: the paper's six, then the added ones [A20].
+        let expected: Vec<_> = MonitorId::ALL
+            .iter()
+            .chain(&MonitorId::ADDED)
+            .map(|m| m.name())
+            .collect();
         assert_eq!(names, expected);
         assert!(f.monitors[5].stale && f.monitors[5].value.is_nan());
         assert_eq!(f.monitors[0].counter_limit, 250);

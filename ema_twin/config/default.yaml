@@ -90,7 +90,7 @@ ema_twin:
       persistence: up_down  # up_down | reset [A14]
       osm_threshold: 0.0175 # [rad/s] (seed)
       osm_count: 250        # (seed)
-      osm_filter: lowpass   # none | lowpass [A17]
+      osm_filter: extended  # none (paper's six) | lowpass [A17] | extended (lowpass + [A21], [A22]) [A20]
       osm_filter_hz: 0.3    # [Hz] [A17] (see docs/model.md: no false alarm in the Table 2 hold and 100 N m steps)
       over_current_threshold: 4.4
       over_current_count: 50
@@ -102,6 +102,12 @@ ema_twin:
       position_count: 1000
       temperature_threshold: 120.0
       temperature_count: 100
+      runaway_speed: 0.1    # [rad/s] speed away from the demand [A21]
+      runaway_deviation: 0.004  # [rad] deviation beyond which the direction counts [A21]
+      runaway_filter_hz: 5.0    # [Hz] low-pass on the speed before the test [A21]
+      runaway_count: 50     # [A21]
+      current_magnitude_threshold: 7.0  # [A] on |i_alpha_beta| [A22]
+      current_magnitude_count: 50       # [A22]
     initial:
       theta_o: 0.0          # start (static equilibrium) and first command [rad]
     scenario:               # section 7.3 failure transient
@@ -111,6 +117,7 @@ ema_twin:
       vd_f: 0.0             # [V]
       hardover_seed: 1
       t_end: 0.2            # [s] after t_FI = 0
+      settle: 0.0           # [s] settled-hold pre-roll before t_FI (0 = static equilibrium start)
     node:                   # the ROS 2 node (ema_twin run)
       publish_rate: 1000.0  # state topics [Hz]
       time_mode: realtime   # realtime | fast | scaled

@@ -67,12 +67,18 @@ pub struct TransientArgs {
     /// Random hardover (vq, vd uniform in ±Vmax) from this seed.
     #[arg(long, value_name = "SEED")]
     pub fault_random: Option<u64>,
-    /// OSM speed filter: none (literal), default, or a cut-off in Hz.
-    #[arg(long, value_name = "none|default|HZ")]
+    /// Monitor set: none (the paper's literal six), default (the project's
+    /// set [A20]), a cut-off in Hz (the six, OSM low-passed), or default:W
+    /// (the default set with the runaway speed W rad/s).
+    #[arg(long, value_name = "none|default|HZ|default:W")]
     pub osm_filter: Option<String>,
     /// Simulated time after the fault [s].
     #[arg(long, value_name = "S")]
     pub t_end: Option<f64>,
+    /// Settled-hold pre-roll [s] before the fault: monitors running, their
+    /// reaction inhibited, latches and counters cleared at t_FI.
+    #[arg(long, value_name = "S")]
+    pub settle: Option<f64>,
     /// Write the time history as CSV.
     #[arg(long, value_name = "FILE")]
     pub csv: Option<PathBuf>,

@@ -11,6 +11,7 @@ fn first_difference(a: &Campaign, b: &Campaign) -> Option<&'static str> {
         ("holds", x.holds == y.holds),
         ("hold_time", x.hold_time == y.hold_time),
         ("t_end", x.t_end == y.t_end),
+        ("settle", x.settle == y.settle),
         ("sensors", x.sensors == y.sensors),
         ("osm_variants", x.osm_variants == y.osm_variants),
         ("bins", x.bins == y.bins),

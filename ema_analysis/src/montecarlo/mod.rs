@@ -10,10 +10,12 @@
 //! disjoint deterministic shards (`K/N`: contiguous index blocks) whose
 //! [`merge`] is bit-identical to the unsharded run.
 //!
-//! * transient: MODEL.md §7.3 from the equilibrium at `scenario.theta_o`
-//!   under the static load, harmonics with random phases (their sum is not 0
-//!   at `t_FI = 0`: the load's phase at the fault instant is random), random
-//!   part on, Table 1 sensor errors drawn, Table 3 perturbed, hardover
+//! * transient: MODEL.md §7.3 from a *settled hold* at `scenario.theta_o`
+//!   (`settle` s of the nominal loaded hold with the monitors running and
+//!   their reaction inhibited, latches and counters cleared at `t_FI`, the
+//!   filters in their in-service state; `settle = 0`: from the static
+//!   equilibrium) under the static load, harmonics with random phases (the
+//!   load's phase at the fault instant is random), random part on, Table 1 sensor errors drawn, Table 3 perturbed, hardover
 //!   `(vq, vd)` uniform in ±Vmax at `t_FI = 0`, run to `t_end`. A missed
 //!   detection is no confirmed monitor by `t_end`; it is *hazardous* when
 //!   the deviation exceeded the position-deviation threshold.
@@ -119,9 +121,15 @@ pub struct McConfig {
     pub hold_time: f64,
     /// Simulated time of each transient after `t_FI = 0` [s].
     pub t_end: f64,
+    /// Settled-hold pre-roll of each transient before `t_FI` [s] (0: the
+    /// static-equilibrium start; absent in records made before it: 0).
+    #[serde(default)]
+    pub settle: f64,
     /// Sensor profile of every sample `[A10]`.
     pub sensors: SensorProfile,
-    /// OSM variants (`none`, `default`, or a cut-off in Hz).
+    /// Monitor-set variants (`none`: the paper's six; `default`: the
+    /// project's set `[A20]`; a cut-off in Hz: the six with the OSM
+    /// low-passed; `default:W`: the default set with runaway speed W rad/s).
     pub osm_variants: Vec<String>,
     /// Histogram bins.
     pub bins: usize,
@@ -136,6 +144,7 @@ impl Default for McConfig {
             holds: 20,
             hold_time: 10.0,
             t_end: 0.3,
+            settle: 1.0,
             sensors: SensorProfile::Table1,
             osm_variants: vec!["none".into(), "default".into()],
             bins: 30,
@@ -325,6 +334,12 @@ impl McConfig {
                 format!("{} must be in (0, 10] s", self.t_end),
             ));
         }
+        if !(self.settle.is_finite() && (0.0..=10.0).contains(&self.settle)) {
+            return Err(cfg_err(
+                "--settle",
+                format!("{} must be in [0, 10] s", self.settle),
+            ));
+        }
         if !(1..=1000).contains(&self.bins) {
             return Err(cfg_err(
                 "--bins",
@@ -369,6 +384,7 @@ fn transient(
         cfg.sensors,
     );
     p.scenario.t_end = cfg.t_end;
+    p.scenario.settle = cfg.settle;
     let p = crate::sweep::keys::apply_osm_filter(&p, v).map_err(|_| McError::Variant(v.into()))?;
     let r = run_transient(&p, false, &mut no_progress)?;
     Ok(TransientOutcome {
@@ -437,7 +453,7 @@ pub fn run_campaign(
         jobs.extend((0..nv).map(|v| Job::Hold(i, v)));
     }
     let ts = base.sim.ts;
-    let cost_t = (cfg.t_end / ts).round() as u64 + 1;
+    let cost_t = ((cfg.t_end + cfg.settle) / ts).round() as u64 + 1;
     let cost_h = (cfg.hold_time / ts).round() as u64;
     let total = jobs
         .iter()

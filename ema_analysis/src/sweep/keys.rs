@@ -180,21 +180,38 @@ pub fn apply(p: &ModelParams, key: &ParamKey, value: &str) -> Result<ModelParams
 pub fn apply_osm_filter(p: &ModelParams, value: &str) -> Result<ModelParams, KeyError> {
     const KEY: &str = "monitors.osm_filter";
     let mut q = p.clone();
+    let d = ModelParams::default().monitors;
+    let positive = |s: &str, what: &str| -> Result<f64, KeyError> {
+        let f: f64 = s.parse().map_err(|_| {
+            bad(
+                KEY,
+                value,
+                "expected none, default, a cut-off in Hz or default:W (W in rad/s)",
+            )
+        })?;
+        if !(f.is_finite() && f > 0.0) {
+            return Err(bad(
+                KEY,
+                value,
+                &format!("the {what} must be finite and > 0"),
+            ));
+        }
+        Ok(f)
+    };
     match value.trim() {
         "none" => q.monitors.osm_filter = OsmFilter::None,
         "default" => {
-            q.monitors.osm_filter = OsmFilter::Lowpass;
-            q.monitors.osm_filter_hz = ModelParams::default().monitors.osm_filter_hz;
+            q.monitors.osm_filter = OsmFilter::Extended;
+            q.monitors.osm_filter_hz = d.osm_filter_hz;
+        }
+        v if v.starts_with("default:") => {
+            q.monitors.osm_filter = OsmFilter::Extended;
+            q.monitors.osm_filter_hz = d.osm_filter_hz;
+            q.monitors.runaway_speed = positive(&v["default:".len()..], "runaway speed")?;
         }
         hz => {
-            let f: f64 = hz
-                .parse()
-                .map_err(|_| bad(KEY, value, "expected none, default or a cut-off in Hz"))?;
-            if !(f.is_finite() && f > 0.0) {
-                return Err(bad(KEY, value, "the cut-off must be finite and > 0 Hz"));
-            }
             q.monitors.osm_filter = OsmFilter::Lowpass;
-            q.monitors.osm_filter_hz = f;
+            q.monitors.osm_filter_hz = positive(hz, "cut-off")?;
         }
     }
     q.validate().map_err(|source| KeyError::Invalid {

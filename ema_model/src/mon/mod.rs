@@ -1,18 +1,25 @@
 //! MON lane (§6): its own sensors (MON motor encoder, MON output channel,
-//! MON temperature, the phase currents), its own command shaper, the six
-//! monitors and the fault reaction.
+//! MON temperature, the phase currents), its own command shaper, the
+//! monitors (the paper's six, and the added ones of `[A20]`) and the fault
+//! reaction.
 
+pub mod current_magnitude;
 pub mod monitors;
 pub mod persistence;
 pub mod reaction;
+pub mod runaway;
+pub mod signals;
 
 use crate::com::{foc, shaping::CommandShaper};
 use crate::params::ModelParams;
 use crate::sensors::SensorReadings;
 use crate::trig::Phasor;
-pub use monitors::{MonitorBank, MonitorId, MonitorInputs, MonitorState};
+pub use monitors::{
+    MonitorBank, MonitorId, MonitorInputs, MonitorState, MonitorStates, MAX_MONITORS,
+};
 pub use persistence::Persistence;
 pub use reaction::Reaction;
+pub use signals::MonSignals;
 
 /// The monitoring lane of the twin.
 #[derive(Debug, Clone)]
@@ -42,14 +49,16 @@ impl MonLane {
     pub fn inputs(&mut self, cmd: f64, s: &SensorReadings, z_e: Phasor) -> MonitorInputs {
         let theta_dem = self.shaper.step(cmd);
         let (_, iq) = foc::park(&s.i_abc, z_e.c, z_e.s);
-        MonitorInputs {
-            omega_o: Some(s.omega_m_mon * self.inv_tau),
+        MonSignals {
+            theta_m: Some(s.theta_m_mon),
+            omega_m: Some(s.omega_m_mon),
+            theta_o: Some(s.theta_o_mon),
+            i_abc: Some(s.i_abc),
             iq: Some(iq),
-            i_sum: Some(s.i_abc[0] + s.i_abc[1] + s.i_abc[2]),
-            delta: Some(s.theta_m_mon * self.inv_tau - s.theta_o_mon),
-            pos_error: Some(theta_dem - s.theta_o_mon),
             temperature: Some(s.temp_mon),
+            theta_dem: Some(theta_dem),
         }
+        .inputs(self.inv_tau)
     }
 
     /// One sample: returns the first monitor if this sample confirmed the

@@ -1,9 +1,14 @@
-//! The six MON-lane health monitors (§6): symptom predicates with
-//! persistence, shared by the twin's MON lane and the `ema_monitor` node.
+//! The MON-lane health monitors (§6): symptom predicates with persistence,
+//! shared by the twin's MON lane and the `ema_monitor` node. The bank holds
+//! the paper's six ([`MonitorId::ALL`]) and, with `osm_filter: extended`,
+//! the added monitors of `[A20]` ([`MonitorId::ADDED`]) after them.
+
+use std::ops::Deref;
 
 use super::persistence::Persistence;
+use super::runaway::speed_away;
 use crate::filters::Lowpass1;
-use crate::params::{ModelParams, OsmFilter};
+use crate::params::ModelParams;
 
 /// The monitors, in the order of `ema_msgs/MonitorFlags.monitors`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -20,10 +25,20 @@ pub enum MonitorId {
     PositionDeviation,
     /// `T_MON > Tth`.
     OverTemperature,
+    /// `[A21]` `sign(θo,MON − θdem)·ωo,MON > ω_r` beyond `ε_r`.
+    Runaway,
+    /// `[A22]` `|i_αβ,MON| > I_mag`.
+    CurrentMagnitude,
 }
 
+/// Most monitors a bank holds.
+pub const MAX_MONITORS: usize = 8;
+
 impl MonitorId {
-    /// All six, in message order.
+    /// The added monitors of `[A20]`, in message order after the six.
+    pub const ADDED: [MonitorId; 2] = [MonitorId::Runaway, MonitorId::CurrentMagnitude];
+
+    /// The paper's six, in message order.
     pub const ALL: [MonitorId; 6] = [
         MonitorId::OverSpeed,
         MonitorId::OverCurrent,
@@ -42,26 +57,29 @@ impl MonitorId {
             MonitorId::MechanicalConsistency => "mechanical_consistency",
             MonitorId::PositionDeviation => "position_deviation",
             MonitorId::OverTemperature => "over_temperature",
+            MonitorId::Runaway => "runaway",
+            MonitorId::CurrentMagnitude => "current_magnitude",
         }
     }
 
-    /// From a name as in INTERFACE.md.
+    /// From a name as in INTERFACE.md (or of an added monitor).
     pub fn from_name(name: &str) -> Option<Self> {
-        Self::ALL.into_iter().find(|m| m.name() == name)
+        Self::ALL
+            .into_iter()
+            .chain(Self::ADDED)
+            .find(|m| m.name() == name)
     }
 
     /// Unit of the monitored value.
     pub fn unit(self) -> &'static str {
         match self {
-            MonitorId::OverSpeed => "rad/s",
-            MonitorId::OverCurrent | MonitorId::CurrentsConsistency => "A",
+            MonitorId::OverSpeed | MonitorId::Runaway => "rad/s",
+            MonitorId::OverCurrent
+            | MonitorId::CurrentsConsistency
+            | MonitorId::CurrentMagnitude => "A",
             MonitorId::MechanicalConsistency | MonitorId::PositionDeviation => "rad",
             MonitorId::OverTemperature => "degC",
         }
-    }
-
-    fn index(self) -> usize {
-        self as usize
     }
 }
 
@@ -81,6 +99,8 @@ pub struct MonitorInputs {
     pub pos_error: Option<f64>,
     /// Stator temperature `T_MON` [°C].
     pub temperature: Option<f64>,
+    /// Current magnitude `|i_αβ,MON|` [A] (`[A22]`).
+    pub i_mag: Option<f64>,
 }
 
 /// Reported state of one monitor (fields of `ema_msgs/MonitorState`).
@@ -104,30 +124,44 @@ pub struct MonitorState {
     pub stale: bool,
 }
 
-/// The six monitors and the OSM filter.
+/// The states of a bank's monitors, in message order (a fixed-capacity,
+/// `Copy` list; derefs to a slice).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MonitorStates {
+    states: [MonitorState; MAX_MONITORS],
+    len: usize,
+}
+
+impl Deref for MonitorStates {
+    type Target = [MonitorState];
+    fn deref(&self) -> &[MonitorState] {
+        &self.states[..self.len]
+    }
+}
+
+/// The monitors of a set and the OSM filter.
 #[derive(Debug, Clone)]
 pub struct MonitorBank {
-    states: [MonitorState; 6],
-    persist: [Persistence; 6],
+    states: MonitorStates,
+    persist: [Persistence; MAX_MONITORS],
     osm_filter: Option<Lowpass1>,
+    runaway_filter: Lowpass1,
+    eps_r: f64,
     first: Option<MonitorId>,
 }
 
 impl MonitorBank {
-    /// From `p.monitors`, with the counters in samples of `p.sim.ts`.
+    /// From `p.monitors`, with the counters in samples of `p.sim.ts`: the
+    /// paper's six, and the added ones when `osm_filter` is `extended`.
     pub fn new(p: &ModelParams) -> Self {
         let m = &p.monitors;
         let ts_ns = (p.sim.ts * 1e9).round() as u64;
-        let cfg = [
-            (m.osm_threshold, m.osm_count),
-            (m.over_current_threshold, m.over_current_count),
-            (m.currents_sum_threshold, m.currents_sum_count),
-            (m.mechanical_threshold, m.mechanical_count),
-            (m.position_threshold, m.position_count),
-            (m.temperature_threshold, m.temperature_count),
-        ];
-        let persist = cfg.map(|(_, n)| Persistence::new(m.persistence, n, ts_ns));
-        let mut states = [MonitorState {
+        let added: &[MonitorId] = if m.osm_filter.added_monitors() {
+            &MonitorId::ADDED
+        } else {
+            &[]
+        };
+        let blank = MonitorState {
             id: MonitorId::OverSpeed,
             value: 0.0,
             limit: 0.0,
@@ -136,19 +170,43 @@ impl MonitorBank {
             counter_limit: 0,
             confirmed: false,
             stale: false,
-        }; 6];
-        for (k, id) in MonitorId::ALL.into_iter().enumerate() {
-            states[k].id = id;
-            states[k].limit = cfg[k].0;
-            states[k].counter_limit = persist[k].counter_limit();
+        };
+        let mut states = MonitorStates {
+            states: [blank; MAX_MONITORS],
+            len: 0,
+        };
+        let mut persist = [Persistence::new(m.persistence, 1, ts_ns); MAX_MONITORS];
+        for (k, id) in MonitorId::ALL.iter().chain(added).copied().enumerate() {
+            let (limit, count) = match id {
+                MonitorId::OverSpeed => (m.osm_threshold, m.osm_count),
+                MonitorId::OverCurrent => (m.over_current_threshold, m.over_current_count),
+                MonitorId::CurrentsConsistency => (m.currents_sum_threshold, m.currents_sum_count),
+                MonitorId::MechanicalConsistency => (m.mechanical_threshold, m.mechanical_count),
+                MonitorId::PositionDeviation => (m.position_threshold, m.position_count),
+                MonitorId::OverTemperature => (m.temperature_threshold, m.temperature_count),
+                MonitorId::Runaway => (m.runaway_speed, m.runaway_count),
+                MonitorId::CurrentMagnitude => {
+                    (m.current_magnitude_threshold, m.current_magnitude_count)
+                }
+            };
+            persist[k] = Persistence::new(m.persistence, count, ts_ns);
+            states.states[k] = MonitorState {
+                id,
+                limit,
+                counter_limit: persist[k].counter_limit(),
+                ..blank
+            };
+            states.len = k + 1;
         }
         Self {
             states,
             persist,
-            osm_filter: match m.osm_filter {
-                OsmFilter::None => None,
-                OsmFilter::Lowpass => Some(Lowpass1::new(m.osm_filter_hz, p.sim.ts)),
-            },
+            osm_filter: m
+                .osm_filter
+                .lowpass()
+                .then(|| Lowpass1::new(m.osm_filter_hz, p.sim.ts)),
+            runaway_filter: Lowpass1::new(m.runaway_filter_hz, p.sim.ts),
+            eps_r: m.runaway_deviation,
             first: None,
         }
     }
@@ -159,30 +217,41 @@ impl MonitorBank {
     #[inline]
     pub fn update(&mut self, x: &MonitorInputs, dt_ns: u64) -> Option<MonitorId> {
         let dt = dt_ns as f64 * 1e-9;
-        let osm = x
-            .omega_o
-            .filter(|v| v.is_finite())
-            .map(|w| match &mut self.osm_filter {
-                Some(f) => f.step_dt(w, dt),
-                None => w,
-            });
-        let values = [
-            osm.map(f64::abs),
-            x.iq.map(f64::abs),
-            x.i_sum.map(f64::abs),
-            x.delta.map(f64::abs),
-            x.pos_error.map(f64::abs),
-            x.temperature,
-        ];
+        let omega_o = x.omega_o.filter(|v| v.is_finite());
+        let osm = omega_o.map(|w| match &mut self.osm_filter {
+            Some(f) => f.step_dt(w, dt),
+            None => w,
+        });
+        let eps_r = self.eps_r;
+        let omega_r = if self.states.len > MonitorId::ALL.len() {
+            omega_o.map(|w| self.runaway_filter.step_dt(w, dt))
+        } else {
+            None
+        };
         let mut newly_first = None;
-        for (k, v) in values.into_iter().enumerate() {
-            let st = &mut self.states[k];
+        let n = self.states.len;
+        for (st, pe) in self.states.states[..n]
+            .iter_mut()
+            .zip(self.persist.iter_mut())
+        {
+            let v = match st.id {
+                MonitorId::OverSpeed => osm.map(f64::abs),
+                MonitorId::OverCurrent => x.iq.map(f64::abs),
+                MonitorId::CurrentsConsistency => x.i_sum.map(f64::abs),
+                MonitorId::MechanicalConsistency => x.delta.map(f64::abs),
+                MonitorId::PositionDeviation => x.pos_error.map(f64::abs),
+                MonitorId::OverTemperature => x.temperature,
+                MonitorId::Runaway => omega_r
+                    .zip(x.pos_error)
+                    .map(|(w, e)| speed_away(w, e, eps_r)),
+                MonitorId::CurrentMagnitude => x.i_mag,
+            };
             match v.filter(|v| v.is_finite()) {
                 Some(v) => {
                     st.stale = false;
                     st.value = v;
                     st.symptom = v > st.limit;
-                    if self.persist[k].update(st.symptom, dt_ns) && self.first.is_none() {
+                    if pe.update(st.symptom, dt_ns) && self.first.is_none() {
                         self.first = Some(st.id);
                         newly_first = Some(st.id);
                     }
@@ -193,20 +262,20 @@ impl MonitorBank {
                     st.symptom = false;
                 }
             }
-            st.counter = self.persist[k].counter();
-            st.confirmed = self.persist[k].confirmed();
+            st.counter = pe.counter();
+            st.confirmed = pe.confirmed();
         }
         newly_first
     }
 
-    /// States of the six monitors, in message order.
-    pub fn states(&self) -> &[MonitorState; 6] {
+    /// States of the monitors, in message order.
+    pub fn states(&self) -> &MonitorStates {
         &self.states
     }
 
-    /// State of one monitor.
-    pub fn state(&self, id: MonitorId) -> &MonitorState {
-        &self.states[id.index()]
+    /// State of one monitor, if it is in the set.
+    pub fn state(&self, id: MonitorId) -> Option<&MonitorState> {
+        self.states.iter().find(|s| s.id == id)
     }
 
     /// The monitor that confirmed first, if any.
@@ -223,19 +292,33 @@ impl MonitorBank {
             .collect()
     }
 
-    /// Clears every counter, latch and filter.
-    pub fn reset(&mut self) {
-        for (st, p) in self.states.iter_mut().zip(self.persist.iter_mut()) {
+    /// Clears every counter and latch; the OSM filter keeps its state (the
+    /// state it has in service). See [`MonitorBank::reset`].
+    pub fn clear_latches(&mut self) {
+        let n = self.states.len;
+        for (st, p) in self.states.states[..n]
+            .iter_mut()
+            .zip(self.persist.iter_mut())
+        {
             p.reset();
             st.symptom = false;
             st.counter = 0;
             st.confirmed = false;
+        }
+        self.first = None;
+    }
+
+    /// Clears every counter, latch and filter.
+    pub fn reset(&mut self) {
+        self.clear_latches();
+        let n = self.states.len;
+        for st in self.states.states[..n].iter_mut() {
             st.stale = false;
             st.value = 0.0;
         }
         if let Some(f) = &mut self.osm_filter {
             f.y = 0.0;
         }
-        self.first = None;
+        self.runaway_filter.y = 0.0;
     }
 }

@@ -486,6 +486,23 @@ pub enum OsmFilter {
     None,
     /// A first-order low-pass of cut-off `osm_filter_hz` on `ωo,MON`.
     Lowpass,
+    /// The project's default set `[A20]`: the six monitors with the OSM
+    /// low-passed as in `lowpass`, plus the added monitors `runaway`
+    /// `[A21]` and `current_magnitude` `[A22]` (docs/model.md §4, default monitor set).
+    Extended,
+}
+
+impl OsmFilter {
+    /// Whether the added monitors `[A21]`, `[A22]` are in the set (only
+    /// with `extended`; `none` is the paper's literal six).
+    pub fn added_monitors(self) -> bool {
+        self == OsmFilter::Extended
+    }
+
+    /// Whether the OSM speed goes through the `osm_filter_hz` low-pass.
+    pub fn lowpass(self) -> bool {
+        self != OsmFilter::None
+    }
 }
 
 /// MON lane (§6). Thresholds `[A15]` except the OSM's (seed).
@@ -498,7 +515,10 @@ pub struct MonitorParams {
     pub osm_threshold: f64,
     /// OSM counter threshold [samples]. Default 250 (seed).
     pub osm_count: u32,
-    /// OSM speed filter `[A17]`. Default `lowpass`.
+    /// OSM speed filter `[A17]` and monitor set `[A20]`: `none` (the
+    /// paper's literal six monitors), `lowpass` (the six, OSM low-passed at
+    /// `osm_filter_hz`), `extended` (`lowpass` plus the added monitors
+    /// `[A21]`, `[A22]`). Default `extended`.
     pub osm_filter: OsmFilter,
     /// OSM low-pass cut-off `f_osm` `[A17]` [Hz]. Default 0.3: the highest
     /// cut-off tried (3, 2, 1, 0.5, 0.3 Hz) with no confirmed monitor over a
@@ -527,6 +547,33 @@ pub struct MonitorParams {
     pub temperature_threshold: f64,
     /// Over-temperature counter [samples]. Default 100.
     pub temperature_count: u32,
+    /// Runaway monitor `[A21]` (with `osm_filter: extended`): speed
+    /// threshold `ω_r` on the output speed *away from the demand*,
+    /// `sign(θo,MON − θdem)·ωo,MON` [rad/s]. Default 0.1: above the speed
+    /// the Table 2 loads, 100 N·m steps and moves at the rate limit give
+    /// (docs/model.md §4, default monitor set), below the speed of every hazardous hardover.
+    pub runaway_speed: f64,
+    /// Runaway monitor `[A21]`: the deviation `|θo,MON − θdem|` beyond which
+    /// its direction is trusted, `ε_r` [rad]. Default 0.004: twice the
+    /// output-encoder accuracy of Table 1 plus the freeplay, so the sign is
+    /// not the encoder's bias.
+    pub runaway_deviation: f64,
+    /// Runaway monitor `[A21]`: cut-off `f_r` of the first-order low-pass
+    /// on `ωo,MON` before the direction test [Hz]. Default 5: it removes the
+    /// motor's vibration near the 77 Hz drivetrain mode that the Table 2
+    /// loads excite (up to 0.26 rad/s output-referred, docs/model.md §8)
+    /// while a runaway's sustained speed passes within milliseconds.
+    pub runaway_filter_hz: f64,
+    /// Runaway monitor counter `[A21]` [samples]. Default 50 (5 ms).
+    pub runaway_count: u32,
+    /// Current-magnitude monitor `[A22]` (with `osm_filter: extended`):
+    /// threshold on `|i_αβ,MON|` (the dq vector magnitude, from the phase
+    /// currents alone) [A]. Default 7: a 100 N·m load step drives the current
+    /// loop's overshoot to |i| = 5.9 A (|iq| 5.8 A, above `Iqmax`), 18 %
+    /// below it; a stalled hardover with |vd_f| > 11 V exceeds it.
+    pub current_magnitude_threshold: f64,
+    /// Current-magnitude counter `[A22]` [samples]. Default 50.
+    pub current_magnitude_count: u32,
 }
 
 impl Default for MonitorParams {
@@ -535,7 +582,7 @@ impl Default for MonitorParams {
             persistence: PersistenceRule::UpDown,
             osm_threshold: 0.0175,
             osm_count: 250,
-            osm_filter: OsmFilter::Lowpass,
+            osm_filter: OsmFilter::Extended,
             osm_filter_hz: 0.3,
             over_current_threshold: 4.4,
             over_current_count: 50,
@@ -547,6 +594,12 @@ impl Default for MonitorParams {
             position_count: 1000,
             temperature_threshold: 120.0,
             temperature_count: 100,
+            runaway_speed: 0.1,
+            runaway_deviation: 0.004,
+            runaway_filter_hz: 5.0,
+            runaway_count: 50,
+            current_magnitude_threshold: 7.0,
+            current_magnitude_count: 50,
         }
     }
 }
@@ -592,6 +645,11 @@ pub struct ScenarioParams {
     pub hardover_seed: u64,
     /// Simulated time after `t_FI = 0` [s]. Default 0.2.
     pub t_end: f64,
+    /// Settling hold before the fault [s]: the nominal loaded hold runs this
+    /// long with the monitors running and their reaction inhibited, then
+    /// latches and counters are cleared and the fault injected (`0`: the
+    /// static equilibrium start of §7.3). Default 0.
+    pub settle: f64,
 }
 
 impl Default for ScenarioParams {
@@ -603,6 +661,7 @@ impl Default for ScenarioParams {
             vd_f: 0.0,
             hardover_seed: 1,
             t_end: 0.2,
+            settle: 0.0,
         }
     }
 }

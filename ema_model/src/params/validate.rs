@@ -284,6 +284,25 @@ impl ModelParams {
         count("monitors.position_count", mo.position_count)?;
         finite("monitors.temperature_threshold", mo.temperature_threshold)?;
         count("monitors.temperature_count", mo.temperature_count)?;
+        positive("monitors.runaway_speed", mo.runaway_speed)?;
+        positive("monitors.runaway_deviation", mo.runaway_deviation)?;
+        positive("monitors.runaway_filter_hz", mo.runaway_filter_hz)?;
+        if mo.runaway_filter_hz >= 0.5 / s.ts {
+            return Err(bad(
+                "monitors.runaway_filter_hz",
+                mo.runaway_filter_hz,
+                "must be below the Nyquist frequency 1/(2 Ts)",
+            ));
+        }
+        count("monitors.runaway_count", mo.runaway_count)?;
+        positive(
+            "monitors.current_magnitude_threshold",
+            mo.current_magnitude_threshold,
+        )?;
+        count(
+            "monitors.current_magnitude_count",
+            mo.current_magnitude_count,
+        )?;
 
         let th = self.initial.theta_o;
         if !(th.is_finite() && th.abs() <= d.theta_stop) {
@@ -317,6 +336,9 @@ impl ModelParams {
             ));
         }
         positive("scenario.t_end", sc.t_end)?;
+        if !(sc.settle.is_finite() && (0.0..=3600.0).contains(&sc.settle)) {
+            return Err(bad("scenario.settle", sc.settle, "must be in [0, 3600] s"));
+        }
         if sc.t_end > 3600.0 {
             return Err(bad("scenario.t_end", sc.t_end, "must be <= 3600 s"));
         }

@@ -1,5 +1,12 @@
 //! The §7.3 failure transient: equilibrium at `scenario.theta_o` (+θomax)
 //! under the static load plus the harmonics, hardover at `t_FI = 0`.
+//!
+//! With `scenario.settle = S > 0` the run starts from a *settled hold*: the
+//! nominal loaded hold runs for `S` first, with the MON lane's monitors
+//! running but their reaction inhibited; at `t_FI = S` the latches and
+//! counters are cleared (the filters keep the state they have in service)
+//! and the hardover is injected. Times and deviations are then reported
+//! from `t_FI`, as for `S = 0`, which is exactly the static start.
 
 use super::{NoHook, Progress, SampleHook, TraceRow};
 use crate::fault::{random_hardover, HardoverKind, HardoverRequest};
@@ -87,7 +94,8 @@ pub fn run_transient_with(
             }
         }
     };
-    let mut twin = Twin::at(p.clone(), sc.theta_o)?;
+    let mut twin = settled_twin(p)?;
+    let t_fi = twin.time();
     twin.arm_fault(&hv).map_err(|e| ParamError::OutOfRange {
         key: "scenario.vq_f".into(),
         value: format!("{}/{}", hv.vq, hv.vd),
@@ -130,24 +138,43 @@ pub fn run_transient_with(
         r.peak_id = r.peak_id.max(s.x.i.id.abs());
         r.peak_i = r.peak_i.max(s.x.i.magnitude());
         if let Some(kfd) = twin.reaction().k_fd {
-            if kfd == k {
+            if kfd == s.k {
                 r.dev_at_fd = Some(dev);
             }
-            if kfd + fc_samples == k {
+            if kfd + fc_samples == s.k {
                 r.dev_at_fc = Some(dev);
             }
         }
         if record {
-            r.trace.push(TraceRow::from_sample(&s, twin.monitors()));
+            let mut row = TraceRow::from_sample(&s, twin.monitors());
+            row.t -= t_fi;
+            r.trace.push(row);
         }
         if k % every == 0 {
             progress(k as f64 / n as f64);
         }
     }
     let re = twin.reaction();
-    r.t_fd = re.t_fd;
-    r.t_fc = re.t_fc;
+    r.t_fd = re.t_fd.map(|t| t - t_fi);
+    r.t_fc = re.t_fc.map(|t| t - t_fi);
     r.first_monitor = re.first.map(|m| m.name());
     r.confirmed = twin.monitors().confirmed_names();
     Ok(r)
+}
+
+/// The twin at the start of the transient: the equilibrium at
+/// `scenario.theta_o`, after `scenario.settle` [s] of nominal hold with the
+/// reaction inhibited and then the monitors' latches and counters cleared.
+pub fn settled_twin(p: &ModelParams) -> Result<Twin, ParamError> {
+    let mut twin = Twin::at(p.clone(), p.scenario.theta_o)?;
+    let n = (p.scenario.settle / p.sim.ts).round() as u64;
+    if n > 0 {
+        twin.set_reaction_inhibited(true);
+        for _ in 0..n {
+            twin.step();
+        }
+        twin.clear_monitor_latches();
+        twin.set_reaction_inhibited(false);
+    }
+    Ok(twin)
 }

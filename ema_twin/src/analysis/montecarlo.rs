@@ -51,10 +51,16 @@ pub struct Args {
     /// Simulated time of each transient after the fault [s].
     #[arg(long, value_name = "S", default_value_t = 0.3)]
     pub t_end: f64,
+    /// Settled-hold pre-roll of each transient before the fault [s] (0: the
+    /// static-equilibrium start).
+    #[arg(long, value_name = "S", default_value_t = 1.0)]
+    pub settle: f64,
     /// Sensor profile of the samples.
     #[arg(long, value_enum, default_value_t = SensorsArg::Table1)]
     pub sensors: SensorsArg,
-    /// OSM variants compared (none = literal, default, or a cut-off in Hz).
+    /// Monitor-set variants compared (none = the paper's six, default = the
+    /// project's set, a cut-off in Hz = the six with the OSM low-passed,
+    /// default:W = the default set with runaway speed W rad/s).
     #[arg(long, value_name = "V1,V2", default_value = "none,default")]
     pub osm_variants: String,
     /// Histogram bins.
@@ -87,6 +93,7 @@ pub fn run(a: &Args) -> Result<(), OfflineError> {
         holds: a.holds,
         hold_time: a.hold_time,
         t_end: a.t_end,
+        settle: a.settle,
         sensors: match a.sensors {
             SensorsArg::Ideal => SensorProfile::Ideal,
             SensorsArg::Quantised => SensorProfile::Quantised,
@@ -129,7 +136,7 @@ pub fn run(a: &Args) -> Result<(), OfflineError> {
 
 /// Fraction of the work that was transients (by simulated control periods).
 fn transient_share(mc: &McConfig, r: &McResult) -> f64 {
-    let t = r.transients.len() as f64 * (mc.t_end + 1e-4);
+    let t = r.transients.len() as f64 * (mc.t_end + mc.settle + 1e-4);
     let h = r.holds.len() as f64 * mc.hold_time;
     if t + h > 0.0 {
         t / (t + h)

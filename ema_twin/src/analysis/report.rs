@@ -229,6 +229,7 @@ pub fn run(a: &Args) -> Result<(), OfflineError> {
     sections::compliance(&mut ctx);
     sections::sweeps(&mut ctx);
     sections::montecarlo(&mut ctx);
+    sections::tradeoff(&mut ctx);
     let wall = t0.elapsed().as_secs_f64();
     sections::footer(&mut ctx, wall);
     let md_path = a.out.join("report.md");

@@ -24,7 +24,7 @@
 use std::cell::RefCell;
 
 use ema_msgs::std_types::{DiagnosticArray, DiagnosticStatus, Header, Time};
-use ema_ros::monitoring::{kv, monitor_levels, MonitorDiagnostics, ERROR, OK, WARN};
+use ema_ros::monitoring::{kv, monitor_levels, MonitorDiagnostics, MonitorLevels, ERROR, OK, WARN};
 
 use super::commands::InputStats;
 use super::model::Snapshot;
@@ -36,7 +36,7 @@ pub const HOLDOFF_NS: i64 = 20_000_000;
 /// What a change is detected on.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Signature {
-    levels: [u8; 6],
+    levels: MonitorLevels,
     first: Option<ema_model::mon::MonitorId>,
     flags: [bool; 6],
     refused: [u64; 2],

@@ -24,7 +24,7 @@ use std::thread::JoinHandle;
 use std::time::Instant;
 
 use ema_model::fault::{HardoverKind, HardoverRequest};
-use ema_model::mon::{MonitorId, MonitorState};
+use ema_model::mon::{MonitorId, MonitorStates};
 use ema_model::params::HardoverMode;
 use ema_model::{Sample, Twin};
 use ema_msgs::srv::{InjectFaultRequest, InjectFaultResponse};
@@ -65,8 +65,8 @@ pub struct Snapshot {
     pub node_ns: i64,
     /// The sample.
     pub sample: Sample,
-    /// The six monitors, in message order.
-    pub monitors: [MonitorState; 6],
+    /// The monitors, in message order.
+    pub monitors: MonitorStates,
     /// The monitor that confirmed first.
     pub first: Option<MonitorId>,
     /// Node time of the fault detection `t_FD` [ns].

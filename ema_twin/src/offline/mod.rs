@@ -91,34 +91,20 @@ pub fn apply_transient_args(p: &mut ModelParams, a: &TransientArgs) -> Result<()
     if let Some(t) = a.t_end {
         p.scenario.t_end = finite("--t-end", t)?;
     }
+    if let Some(t) = a.settle {
+        p.scenario.settle = finite("--settle", t)?;
+    }
     p.validate()?;
     Ok(())
 }
 
-/// `none`, `default` or a cut-off in Hz.
+/// The monitor set of `--osm-filter` (`none`, `default`, a cut-off in Hz,
+/// `default:W`; see `ema_analysis::sweep::keys::apply_osm_filter`).
 pub fn apply_osm_filter(p: &mut ModelParams, f: &str) -> Result<(), OfflineError> {
-    match f {
-        "none" => p.monitors.osm_filter = OsmFilter::None,
-        "default" => {
-            let d = ModelParams::default().monitors;
-            p.monitors.osm_filter = OsmFilter::Lowpass;
-            p.monitors.osm_filter_hz = d.osm_filter_hz;
-        }
-        hz => {
-            let v: f64 = hz.parse().map_err(|_| OfflineError::Option {
-                option: "--osm-filter",
-                reason: format!("`{hz}` is not none, default or a frequency in Hz"),
-            })?;
-            if !(v.is_finite() && v > 0.0) {
-                return Err(OfflineError::Option {
-                    option: "--osm-filter",
-                    reason: format!("{v} Hz must be finite and > 0"),
-                });
-            }
-            p.monitors.osm_filter = OsmFilter::Lowpass;
-            p.monitors.osm_filter_hz = v;
-        }
-    }
+    *p = ema_analysis::sweep::keys::apply_osm_filter(p, f).map_err(|e| OfflineError::Option {
+        option: "--osm-filter",
+        reason: e.to_string(),
+    })?;
     Ok(())
 }
 

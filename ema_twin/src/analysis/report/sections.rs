@@ -6,16 +6,18 @@
 
 pub mod campaign;
 pub mod studies;
+pub mod tradeoff;
 
 pub use campaign::montecarlo;
 pub use studies::{compliance, identify, sweeps};
+pub use tradeoff::tradeoff;
 
 use super::{num, text, Args, Ctx, Run};
 use serde_json::Value;
 use std::fmt::Write as _;
 
 /// Number of subprocesses (for the progress bar).
-pub const COMMANDS: usize = 34;
+pub const COMMANDS: usize = 35;
 
 /// The command line of a run as a code block.
 pub(super) fn cmd_block(ctx: &mut Ctx, r: &Run) {
