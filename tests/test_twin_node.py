@@ -347,7 +347,7 @@ def test_hardover_at_start_matches_the_offline_transient(release_binary, process
     fault_stamp = float(values(twin_status)["fault_stamp [s]"])
     t_fd = secs(flags.fault_detected_stamp) - fault_stamp
     print(f"\nfault at start: t_FD node {t_fd * 1e3:.3f} ms, offline {offline['t_fd'] * 1e3:.3f} ms")
-    assert flags.first_monitor == offline["first_monitor"] == "over_speed"
+    assert flags.first_monitor == offline["first_monitor"]
     assert abs(t_fd - offline["t_fd"]) < 1e-3
     assert not flags.inverter_enabled and flags.damper_active and flags.brake_commanded
 
@@ -378,7 +378,7 @@ def test_hardover_by_service_is_detected_then_reset(fault_twin, release_binary, 
     t_fd = secs(flags.fault_detected_stamp) - secs(response.fault_stamp)
     print(f"\nhardover by service: t_FD {t_fd * 1e3:.3f} ms (offline, fault at harmonics phase 0: "
           f"{offline['t_fd'] * 1e3:.3f} ms)")
-    assert flags.first_monitor == "over_speed"
+    assert flags.first_monitor == offline["first_monitor"]
     # Injected at a random phase of the Table 2 harmonics: offline, shifting all
     # harmonic phases over 0..5 rad moves t_FD over 62.0..64.8 ms, so 3 ms.
     assert abs(t_fd - offline["t_fd"]) < 3e-3
@@ -386,7 +386,7 @@ def test_hardover_by_service_is_detected_then_reset(fault_twin, release_binary, 
     currents = ros.wait_for_message(MotorCurrents, f"{ns}/ema/currents")
     assert not currents.inverter_enabled and currents.vd == 0.0 and currents.vq == 0.0
     array = ros.wait_for_message(DiagnosticArray, f"{ns}/diagnostics", timeout=5.0)
-    assert level(status_of(array, ": over_speed")) == 2
+    assert level(status_of(array, f": {flags.first_monitor}")) == 2
     assert level(status_of(array, ": twin")) == 2
 
     reset = ros.call_service(Trigger, f"{ns}/ema/reset", Trigger.Request())

@@ -124,7 +124,10 @@ fn a_settled_start_is_the_static_start_advanced_by_the_hold() {
     // The literal OSM confirms in this hold: a reacting copy detects (and
     // leaves the hold); in the settled one the reaction was inhibited, the
     // monitor confirmed all the same, and its latch was cleared at t_FI.
-    assert!(reacting.reaction().detected(), "literal OSM trips in the hold");
+    assert!(
+        reacting.reaction().detected(),
+        "literal OSM trips in the hold"
+    );
     assert_ne!(reacting.state(), s.state());
     assert!(
         manual
