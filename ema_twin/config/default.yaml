@@ -102,8 +102,8 @@ ema_twin:
       position_count: 1000
       temperature_threshold: 120.0
       temperature_count: 100
-      runaway_speed: 0.03   # [rad/s] speed away from the demand [A21]
-      runaway_deviation: 0.002  # [rad] deviation beyond which the direction counts [A21]
+      runaway_speed: 0.1    # [rad/s] speed away from the demand [A21]
+      runaway_deviation: 0.004  # [rad] deviation beyond which the direction counts [A21]
       runaway_filter_hz: 5.0    # [Hz] low-pass on the speed before the test [A21]
       runaway_count: 50     # [A21]
       current_magnitude_threshold: 7.0  # [A] on |i_alpha_beta| [A22]

@@ -549,14 +549,14 @@ pub struct MonitorParams {
     pub temperature_count: u32,
     /// Runaway monitor `[A21]` (with `osm_filter: extended`): speed
     /// threshold `ω_r` on the output speed *away from the demand*,
-    /// `sign(θo,MON − θdem)·LP_fr(ωo,MON)` [rad/s]. Default 0.03: above the
-    /// 0.026 rad/s that 100 N·m load steps give and twice the rate limit,
-    /// below the 0.06 rad/s of the slow runaways a large `vq_f` with field
-    /// weakening gives (docs/model.md §4, default monitor set).
+    /// `sign(θo,MON − θdem)·LP_fr(ωo,MON)` [rad/s]. Default 0.1 (verified
+    /// quiet on Table 2 holds and 100 N·m steps, which give 0.026 rad/s);
+    /// 0.03 with `runaway_deviation` 0.002 detects the slow 0.06 rad/s
+    /// runaways earlier (docs/analyses.md, default monitor set).
     pub runaway_speed: f64,
     /// Runaway monitor `[A21]`: the deviation `|θo,MON − θdem|` beyond which
-    /// its direction is trusted, `ε_r` [rad]. Default 0.002: above the
-    /// freeplay (1.3 mrad) and one output-encoder accuracy of Table 1.
+    /// its direction is trusted, `ε_r` [rad]. Default 0.004: above the
+    /// freeplay (1.3 mrad) plus the output-encoder accuracy of Table 1.
     pub runaway_deviation: f64,
     /// Runaway monitor `[A21]`: cut-off `f_r` of the first-order low-pass
     /// on `ωo,MON` before the direction test [Hz]. Default 5: it removes the
@@ -594,8 +594,8 @@ impl Default for MonitorParams {
             position_count: 1000,
             temperature_threshold: 120.0,
             temperature_count: 100,
-            runaway_speed: 0.03,
-            runaway_deviation: 0.002,
+            runaway_speed: 0.1,
+            runaway_deviation: 0.004,
             runaway_filter_hz: 5.0,
             runaway_count: 50,
             current_magnitude_threshold: 7.0,

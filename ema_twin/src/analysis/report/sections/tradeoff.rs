@@ -58,7 +58,7 @@ pub fn tradeoff(ctx: &mut Ctx) {
         "Settled-hold starts (`--settle`, default 1 s), every variant on the same draws. \
          `none`: the paper's six monitors as specified; `0.3`: the six with the OSM low-passed \
          at 0.3 Hz `[A17]`; `default`: the project's set (the six, the 0.3 Hz OSM, `runaway` \
-         `[A21]` at ω_r = 0.03 rad/s, `current_magnitude` `[A22]`); `default:W`: the same with \
+         `[A21]` at ω_r = 0.1 rad/s, `current_magnitude` `[A22]`); `default:W`: the same with \
          ω_r = W rad/s.\n\n\
          | variant | false alarms / holds | t_FD p50 / p95 [ms] | dev max p95 [mrad] | missed | hazardous misses | first monitor |\n|---|---|---|---|---|---|---|\n",
     );
