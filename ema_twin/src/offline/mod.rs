@@ -9,7 +9,7 @@ pub mod transient;
 
 use crate::cli::{Common, OnOff, TransientArgs};
 use crate::config::{self, Config, ConfigError};
-use ema_model::params::{HardoverMode, ModelParams, OsmFilter, ParamError};
+use ema_model::params::{HardoverMode, ModelParams, ParamError};
 use std::io::Write;
 use thiserror::Error;
 

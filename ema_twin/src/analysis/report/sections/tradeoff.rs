@@ -114,7 +114,9 @@ fn knob_plot(path: &Path, summary: &[Value]) -> Result<(), String> {
     }
     let x: Vec<f64> = knob.iter().map(|(w, _)| *w).collect();
     let col = |f: &dyn Fn(&Value) -> f64| knob.iter().map(|(_, s)| f(s)).collect::<Vec<_>>();
-    let count = |k: &str| move |s: &Value| s.get(k).and_then(Value::as_f64).unwrap_or(f64::NAN);
+    fn count(k: &'static str) -> impl Fn(&Value) -> f64 {
+        move |s: &Value| s.get(k).and_then(Value::as_f64).unwrap_or(f64::NAN)
+    }
     let panels = [
         Panel {
             ylabel: "t_FD [ms]".into(),
