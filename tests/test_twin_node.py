@@ -29,7 +29,9 @@ from conftest import assert_clean_stop, assert_refused_at_start
 
 READY = r"ema_twin: ready as (\S+)"
 MONITORS = ["over_speed", "over_current", "currents_consistency", "mechanical_consistency",
-            "position_deviation", "over_temperature"]
+            "position_deviation", "over_temperature",
+            # added by the project's default set (docs/model.md §4, [A20])
+            "runaway", "current_magnitude"]
 TAU_G = 500.0
 THETA_RATE = 0.015  # control.theta_rate_max [rad/s]
 
@@ -205,7 +207,7 @@ def test_other_state_topics(twin, ros):
     assert all(not m.confirmed and not m.stale and m.counter_limit > 0 for m in flags.monitors)
     array = ros.wait_for_message(DiagnosticArray, "/diagnostics", timeout=5.0)
     names = [s.name for s in array.status]
-    assert names[:6] == [f"ema_twin: {m}" for m in MONITORS], names
+    assert names[:len(MONITORS)] == [f"ema_twin: {m}" for m in MONITORS], names
     assert "ema_twin: command inputs" in names and "ema_twin: twin" in names
     for s in array.status[:6]:
         assert s.hardware_id == "ema_twin"
@@ -352,7 +354,7 @@ def test_hardover_at_start_matches_the_offline_transient(release_binary, process
     fault_stamp = float(values(twin_status)["fault_stamp [s]"])
     t_fd = secs(flags.fault_detected_stamp) - fault_stamp
     print(f"\nfault at start: t_FD node {t_fd * 1e3:.3f} ms, offline {offline['t_fd'] * 1e3:.3f} ms")
-    assert flags.first_monitor == offline["first_monitor"] == "over_speed"
+    assert flags.first_monitor == offline["first_monitor"]
     assert abs(t_fd - offline["t_fd"]) < 1e-3
     assert not flags.inverter_enabled and flags.damper_active and flags.brake_commanded
 
@@ -383,7 +385,7 @@ def test_hardover_by_service_is_detected_then_reset(fault_twin, release_binary, 
     t_fd = secs(flags.fault_detected_stamp) - secs(response.fault_stamp)
     print(f"\nhardover by service: t_FD {t_fd * 1e3:.3f} ms (offline, fault at harmonics phase 0: "
           f"{offline['t_fd'] * 1e3:.3f} ms)")
-    assert flags.first_monitor == "over_speed"
+    assert flags.first_monitor == offline["first_monitor"]
     # Injected at a random phase of the Table 2 harmonics: offline, shifting all
     # harmonic phases over 0..5 rad moves t_FD over 62.0..64.8 ms, so 3 ms.
     assert abs(t_fd - offline["t_fd"]) < 3e-3
@@ -391,7 +393,7 @@ def test_hardover_by_service_is_detected_then_reset(fault_twin, release_binary, 
     currents = ros.wait_for_message(MotorCurrents, f"{ns}/ema/currents")
     assert not currents.inverter_enabled and currents.vd == 0.0 and currents.vq == 0.0
     array = ros.wait_for_message(DiagnosticArray, f"{ns}/diagnostics", timeout=5.0)
-    assert level(status_of(array, ": over_speed")) == 2
+    assert level(status_of(array, f": {flags.first_monitor}")) == 2
     assert level(status_of(array, ": twin")) == 2
 
     reset = ros.call_service(Trigger, f"{ns}/ema/reset", Trigger.Request())
