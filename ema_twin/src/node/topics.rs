@@ -447,7 +447,7 @@ fn fill_monitor_flags(m: &mut MonitorFlags, s: &Snapshot, stamp: &Time, time: &T
     }
     let f = fault_flags(s, time);
     m.header.stamp = stamp.clone();
-    for (dst, src) in m.monitors.iter_mut().zip(&s.monitors) {
+    for (dst, src) in m.monitors.iter_mut().zip(s.monitors.iter()) {
         (dst.value, dst.limit, dst.symptom) = (src.value, src.limit, src.symptom);
         (dst.counter, dst.counter_limit) = (src.counter, src.counter_limit);
         (dst.confirmed, dst.stale) = (src.confirmed, src.stale);
