@@ -25,8 +25,8 @@ fn patch_files(dir: &Path) -> Vec<PathBuf> {
 }
 
 fn check() -> Result<(), String> {
-    let root = PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").map_err(|e| e.to_string())?)
-        .join("..");
+    let root =
+        PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").map_err(|e| e.to_string())?).join("..");
     let patches = root.join("patches");
     println!("cargo:rerun-if-changed={}", patches.display());
     println!("cargo:rerun-if-env-changed=EMA_PATCHED_DIR");
@@ -47,7 +47,11 @@ fn check() -> Result<(), String> {
             .into());
     };
     for dir in crates {
-        let name = dir.file_name().unwrap_or_default().to_string_lossy().into_owned();
+        let name = dir
+            .file_name()
+            .unwrap_or_default()
+            .to_string_lossy()
+            .into_owned();
         let applied = Path::new(&out).join(&name).join(".ema-applied");
         println!("cargo:rerun-if-changed={}", applied.display());
         let want = patch_files(&dir);

@@ -1,4 +1,4 @@
-"""`ema_monitor`, the monitor node, seen from real rclpy (INTERFACE.md).
+"""`ema_monitor`, the monitor node, seen from real rclpy (docs/interface.md).
 
 Two set-ups, both with the release binaries (`cargo build --release`):
 
@@ -8,7 +8,7 @@ Two set-ups, both with the release binaries (`cargo build --release`):
 * the monitor on a live twin in the same namespace during a hardover: both
   must name the same first monitor, and the monitor's detection stamp must
   be within one publish period plus that monitor's persistence of the
-  twin's `fault_detected_stamp` (MODEL.md §6: persistence in time).
+  twin's `fault_detected_stamp` (docs/model-spec.md §6: persistence in time).
 
 Every check waits for real traffic, never for graph counts.
 """

@@ -1,4 +1,4 @@
-"""`ema_twin run`, the twin node, seen from real rclpy (INTERFACE.md).
+"""`ema_twin run`, the twin node, seen from real rclpy (docs/interface.md).
 
 Every twin is the release binary (`cargo build --release`) on the session's
 ROS_DOMAIN_ID, in its own namespace where tests would otherwise meet. Every

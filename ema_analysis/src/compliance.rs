@@ -1,5 +1,5 @@
 //! Dynamic compliance of the output `C(jω) = θo/Text` and the Table 2
-//! load rejection (MODEL.md §7.2), on the nonlinear twin.
+//! load rejection (docs/model-spec.md §7.2), on the nonlinear twin.
 //!
 //! **Method (sine dwell).** The twin starts from its static equilibrium at
 //! `scenario.theta_o` (+θomax) under the static load only (harmonics and

@@ -1,6 +1,6 @@
 //! Analyses on the EMA model (`ema_model`): pure computation, no ROS, no I/O.
 //!
-//! * [`identify`]: the seed paper's identification tests 1–5 (§2.3) run on
+//! * [`identify`]: the paper's identification tests 1–5 (§2.3) run on
 //!   the twin, and estimators that recover Table 3 from sensor data;
 //! * [`compliance`]: dynamic compliance θo/Text and load rejection;
 //! * [`sweep`]: failure transients over the values of one parameter;

@@ -1,4 +1,4 @@
-//! Virtual identification: the seed's tests 1–5 on the twin recover
+//! Virtual identification: the paper's tests 1–5 on the twin recover
 //! Table 3 (ideal and quantised sensors, ≤ 2 %; Table 1 sensors on five
 //! seeds, ≥ 14 of 16 within 10 %), and each estimator recovers known
 //! parameters from synthetic signals made without the model.

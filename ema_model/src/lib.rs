@@ -1,6 +1,6 @@
 //! # ema_model — the EMA digital twin's physics and lanes
 //!
-//! A pure library (no ROS, no async, no I/O) implementing `MODEL.md`: the
+//! A pure library (no ROS, no async, no I/O) implementing `docs/model-spec.md`: the
 //! PMSM with field-oriented control, the nested position / speed / current
 //! loops with the stiffness-enhancement system, the two-DOF drivetrain with
 //! freeplay and position-dependent stiffness, brakes, BEMF damper, sensors,

@@ -1,4 +1,4 @@
-//! MODEL.md §8 convergence: halving h changes the failure-transient figures
+//! docs/model-spec.md §8 convergence: halving h changes the failure-transient figures
 //! by less than 0.5 % (and the default step meets the 0.1 % rule of
 //! `ema_twin converge`), for the default and the literal OSM, with and
 //! without the damper, and under the vector voltage limit.

@@ -1,4 +1,4 @@
-//! MODEL.md §8: the current loop's step response matches the linear dq
+//! docs/model-spec.md §8: the current loop's step response matches the linear dq
 //! model. With the rotor held (ω ≈ 0) the q axis is `L di/dt = v − R i`,
 //! whose zero-order-hold solution is `i₁ = a i₀ + g v`, `a = e^{−R Ts/L}`,
 //! `g = (1 − a)/R`. Closed by the §4.1 PI with forward Euler

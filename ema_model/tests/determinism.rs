@@ -1,4 +1,4 @@
-//! MODEL.md §8 determinism: same configuration and seed ⇒ bit-identical
+//! docs/model-spec.md §8 determinism: same configuration and seed ⇒ bit-identical
 //! output over the whole trace; another seed ⇒ a different trace.
 
 mod common;

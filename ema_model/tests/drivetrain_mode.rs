@@ -1,4 +1,4 @@
-//! MODEL.md §8 small signal: the free drivetrain mode matches
+//! docs/model-spec.md §8 small signal: the free drivetrain mode matches
 //! `sqrt(ks(θo)/Jo)` within 2 % at three positions (motor held by the
 //! brakes, inverter open, no friction or damping, preloaded into contact).
 
@@ -48,7 +48,7 @@ fn drivetrain_mode_matches_sqrt_ks_over_jo() {
             "θo = {th}: ω = {w:.2} rad/s vs sqrt(ks/Jo) = {w0:.2} ({:.3} %)",
             rel * 100.0
         );
-        // 70–77 Hz over the stroke (MODEL.md §2.2).
+        // 70–77 Hz over the stroke (docs/model-spec.md §2.2).
         let f = w / (2.0 * std::f64::consts::PI);
         assert!((69.0..=78.0).contains(&f), "{f} Hz");
     }

@@ -1,4 +1,4 @@
-//! MODEL.md §8 energy: with the controls off (zero voltage applied, phases
+//! docs/model-spec.md §8 energy: with the controls off (zero voltage applied, phases
 //! shorted through a negligible R), no damping, no friction, no load and a
 //! constant ks, mechanical + magnetic energy is conserved to integrator
 //! accuracy, and the error falls with the step as a second-order method's.

@@ -114,7 +114,7 @@ fn hardover_is_detected_and_the_reaction_follows() {
             assert!(!row.brake_engaged);
         }
     }
-    // |id| peaks above |iq| in this transient (MODEL.md §7.3).
+    // |id| peaks above |iq| in this transient (docs/model-spec.md §7.3).
     assert!(r.peak_id > r.peak_iq, "id {} iq {}", r.peak_id, r.peak_iq);
 }
 

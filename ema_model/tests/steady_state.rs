@@ -1,4 +1,4 @@
-//! MODEL.md §8 steady states: a hold at a commanded angle under static load
+//! docs/model-spec.md §8 steady states: a hold at a commanded angle under static load
 //! has zero steady error (integral action) and iq ≈ Tstatic/(τg kt) within
 //! the cogging band ΣThd/kt.
 //!

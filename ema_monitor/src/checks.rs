@@ -1,5 +1,5 @@
 //! The MON-lane checks on topic samples: the same [`MonitorBank`] as the
-//! twin's MON lane (MODEL.md §6), fed from the latest sample of each input
+//! twin's MON lane (docs/model-spec.md §6), fed from the latest sample of each input
 //! (zero-order hold) with the persistence counted in the inputs' time.
 //!
 //! Inputs and the monitored quantities they give:

@@ -1,5 +1,5 @@
 //! `ema_monitor`: re-runs the twin's MON-lane health monitors
-//! ([`ema_model::mon::MonitorBank`], MODEL.md §6) on live ROS 2 topics —
+//! ([`ema_model::mon::MonitorBank`], docs/model-spec.md §6) on live ROS 2 topics —
 //! from the twin, from a bag, or from a real actuator's driver — and
 //! reports them as `ema_msgs/MonitorFlags` and `diagnostics`, with the
 //! same conversion ([`ema_ros::monitoring`]) as the twin.

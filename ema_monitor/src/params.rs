@@ -13,7 +13,7 @@
 //!
 //! | parameter | use |
 //! |---|---|
-//! | `monitors.*` | thresholds, persistence counts and rule, OSM filter (MODEL.md §6) |
+//! | `monitors.*` | thresholds, persistence counts and rule, OSM filter (docs/model-spec.md §6) |
 //! | `sim.ts` [s] | the unit of the persistence counts (`count × Ts` of symptom time) |
 //! | `drivetrain.tau_g` | `ωo = ωm / τg`, `δ = θm / τg − θo` |
 //! | `control.theta_cmd_max` [rad], `control.theta_rate_max` [rad/s] | the command shaping that gives `θdem` |

@@ -1,4 +1,4 @@
-//! The `ema_msgs` messages (see `msg/*.msg`, the contract in INTERFACE.md).
+//! The `ema_msgs` messages (see `msg/*.msg`, the contract in docs/interface.md).
 
 use crate::descriptor::ros_message;
 use crate::std_types::{Header, Time};

@@ -17,7 +17,7 @@
 //! relative (`joint_states`, `ema/flap_cmd`, `ema/currents`, `diagnostics`,
 //! `ema/inject_fault`, ...), so `-r __ns:=/left` moves all of one
 //! actuator's names at once and two actuators can run side by side; with
-//! the default namespace `/` they are the names of INTERFACE.md. `/clock` is
+//! the default namespace `/` they are the names of docs/interface.md. `/clock` is
 //! written absolute and stays shared (there is one time per ROS graph);
 //! any name can still be remapped one by one with `-r from:=to`.
 

@@ -1,4 +1,4 @@
-//! QoS profiles of the suite (INTERFACE.md), always fully explicit: the
+//! QoS profiles of the suite (docs/interface.md), always fully explicit: the
 //! crate's defaults differ from rclpy's (its subscription default is best
 //! effort, keep-last 1).
 //!

@@ -2,7 +2,7 @@
 # Embedded in the `ema_twin` binary as its default; `--params FILE` (offline
 # commands) or `--ros-args --params-file FILE` (node) replaces it, and
 # `-p key=value` / `-p key:=value` override single dotted keys.
-# SI units (REP-103). [A#] tags refer to MODEL.md's assumptions; docs/model.md
+# SI units (REP-103). [A#] tags refer to docs/model-spec.md's assumptions; docs/model.md
 # lists them all.
 ema_twin:
   ros__parameters:
@@ -89,8 +89,8 @@ ema_twin:
       delta_units: output_rad   # output_rad | motor_rad
     monitors:               # section 6; thresholds [A15]
       persistence: up_down  # up_down | reset [A14]
-      osm_threshold: 0.0175 # [rad/s] (seed)
-      osm_count: 250        # (seed)
+      osm_threshold: 0.0175 # [rad/s] (paper)
+      osm_count: 250        # (paper)
       osm_filter: extended  # none (paper's six) | lowpass [A17] | extended (lowpass + [A21], [A22]) [A20]
       osm_filter_hz: 0.3    # [Hz] [A17] (see docs/model.md: no false alarm in the Table 2 hold and 100 N m steps)
       over_current_threshold: 4.4

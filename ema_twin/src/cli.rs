@@ -142,7 +142,7 @@ pub enum Command {
         tolerance: f64,
     },
     /// The ROS 2 node: steps the twin in real time (or fast / scaled) and
-    /// publishes its state (see INTERFACE.md).
+    /// publishes its state (see docs/interface.md).
     Run {
         /// ROS arguments: `--ros-args [-r __node:=NAME] [-r __ns:=/NS]
         /// [-r from:=to] [--params-file FILE] [-p name:=value]

@@ -1,4 +1,4 @@
-//! The seed's identification tests 1–5 (§2.3) as input profiles on the
+//! The paper's identification tests 1–5 (§2.3) as input profiles on the
 //! virtual bench ([`super::rig`]). Every run starts unloaded, at rest, with
 //! the drivetrain centred in its freeplay.
 //!

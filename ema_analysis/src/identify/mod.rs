@@ -1,4 +1,4 @@
-//! Virtual identification: the seed paper's tests 1–5 (§2.3) run on the
+//! Virtual identification: the paper's tests 1–5 (§2.3) run on the
 //! twin's plant and sensors, and the project's own estimators recovering
 //! Table 3 from the sampled data.
 //!

@@ -1,5 +1,5 @@
 //! The virtual test bench: the twin's plant and sensors (`ema_model`'s
-//! public pieces) with the drives of the seed's §2.3 tests instead of the
+//! public pieces) with the drives of the paper's §2.3 tests instead of the
 //! position loop.
 //!
 //! Each control period `Ts` (as in [`ema_model::Twin::step`]): sample the

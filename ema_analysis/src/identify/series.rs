@@ -11,7 +11,7 @@ use super::IdentifyError;
 /// One identification run as sampled time series (all columns the same length).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Series {
-    /// Which test of the seed's §2.3 (1–5).
+    /// Which test of the paper's §2.3 (1–5).
     pub test: u8,
     /// Free-form label (e.g. the rotor position of the run).
     pub label: String,

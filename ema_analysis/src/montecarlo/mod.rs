@@ -1,6 +1,6 @@
 //! Monitor-robustness Monte Carlo: the "robustness analysis of the
 //! health-monitoring performances against model parameter uncertainties"
-//! the seed paper leaves as future work (MODEL.md §6.1).
+//! the paper leaves as future work (docs/model-spec.md §6.1).
 //!
 //! A campaign is `n` random-hardover failure transients and `holds`
 //! nominal holds, each run once per OSM variant (by default the literal
@@ -10,7 +10,7 @@
 //! disjoint deterministic shards (`K/N`: contiguous index blocks) whose
 //! [`merge`] is bit-identical to the unsharded run.
 //!
-//! * transient: MODEL.md §7.3 from a *settled hold* at `scenario.theta_o`
+//! * transient: docs/model-spec.md §7.3 from a *settled hold* at `scenario.theta_o`
 //!   (`settle` s of the nominal loaded hold with the monitors running and
 //!   their reaction inhibited, latches and counters cleared at `t_FI`, the
 //!   filters in their in-service state; `settle = 0`: from the static

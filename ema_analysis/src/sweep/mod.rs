@@ -1,4 +1,4 @@
-//! Failure transient (MODEL.md §7.3) over the values of one parameter.
+//! Failure transient (docs/model-spec.md §7.3) over the values of one parameter.
 //!
 //! Every value gets its own copy of the base parameters with that one
 //! parameter changed ([`keys::apply`]); all values are checked before any

@@ -10,7 +10,7 @@
 //! magnitude `√(id² + iq²)` of the amplitude-invariant Park transform at any
 //! rotor angle (the zero-sequence part drops out), so it needs the phase
 //! currents only. The paper's over-current monitor watches `iq` alone; a
-//! hardover with a large `vd_f` drives a large `id` (MODEL.md §7.3: `|id|`
+//! hardover with a large `vd_f` drives a large `id` (docs/model-spec.md §7.3: `|id|`
 //! peaks above `|iq|`) and, at a standstill, no torque: the motor stalls
 //! against the load with `|iq|` below the threshold. The COM lane demands
 //! `id = 0` and limits its `iq` demand to `Iqmax` = 4 A; the current loop's

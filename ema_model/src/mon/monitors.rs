@@ -48,7 +48,7 @@ impl MonitorId {
         MonitorId::OverTemperature,
     ];
 
-    /// Name as in INTERFACE.md (`over_speed`, ...).
+    /// Name as in docs/interface.md (`over_speed`, ...).
     pub fn name(self) -> &'static str {
         match self {
             MonitorId::OverSpeed => "over_speed",
@@ -62,7 +62,7 @@ impl MonitorId {
         }
     }
 
-    /// From a name as in INTERFACE.md (or of an added monitor).
+    /// From a name as in docs/interface.md (or of an added monitor).
     pub fn from_name(name: &str) -> Option<Self> {
         Self::ALL
             .into_iter()

@@ -1,5 +1,5 @@
 //! The parameter groups. Each field's doc comment gives unit, default and,
-//! for an assumption, its `MODEL.md` tag `[A#]`.
+//! for an assumption, its `docs/model-spec.md` tag `[A#]`.
 
 use serde::{Deserialize, Serialize};
 
@@ -143,7 +143,7 @@ pub struct BrakeParams {
     /// Brake damping `db` [N·m·s/rad]. Default 0.02.
     pub d_b: f64,
     /// Delay from the brake command (`t_FD`) to mechanical engagement
-    /// (`t_FC`) [s]. Default 0.051 (Umbragroup figure in the seed).
+    /// (`t_FC`) [s]. Default 0.051 (Umbragroup figure in the paper).
     pub engage_delay: f64,
 }
 
@@ -521,15 +521,15 @@ impl OsmFilter {
     }
 }
 
-/// MON lane (§6). Thresholds `[A15]` except the OSM's (seed).
+/// MON lane (§6). Thresholds `[A15]` except the OSM's (paper).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct MonitorParams {
     /// Persistence rule `[A14]`. Default `up_down`.
     pub persistence: PersistenceRule,
-    /// OSM threshold `ωth` on the output speed [rad/s]. Default 0.0175 (seed).
+    /// OSM threshold `ωth` on the output speed [rad/s]. Default 0.0175 (paper).
     pub osm_threshold: f64,
-    /// OSM counter threshold [samples]. Default 250 (seed).
+    /// OSM counter threshold [samples]. Default 250 (paper).
     pub osm_count: u32,
     /// OSM speed filter `[A17]` and monitor set `[A20]`: `none` (the
     /// paper's literal six monitors), `lowpass` (the six, OSM low-passed at

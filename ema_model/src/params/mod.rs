@@ -1,5 +1,5 @@
-//! Model parameters: every value of the seed's Tables 1–4 and every
-//! assumption `[A#]` of `MODEL.md`, as named, documented fields.
+//! Model parameters: every value of the paper's Tables 1–4 and every
+//! assumption `[A#]` of `docs/model-spec.md`, as named, documented fields.
 //!
 //! The parameters are read from a YAML file in the ROS 2 parameter-file
 //! layout (`ema_twin: ros__parameters: {...}`, see [`file`]) with serde and
@@ -52,7 +52,7 @@ pub struct ModelParams {
     pub monitors: MonitorParams,
     /// Initial condition of a run.
     pub initial: InitialParams,
-    /// The reference failure scenario of MODEL.md §7.3.
+    /// The reference failure scenario of docs/model-spec.md §7.3.
     pub scenario: ScenarioParams,
 }
 

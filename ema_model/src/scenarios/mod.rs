@@ -1,4 +1,4 @@
-//! Reference scenarios of MODEL.md §7–§8 as pure functions returning result
+//! Reference scenarios of docs/model-spec.md §7–§8 as pure functions returning result
 //! structs (the `ema_twin` subcommands print them).
 
 pub mod converge;

@@ -22,7 +22,7 @@ pub struct TransientResult {
     pub t_fd: Option<f64>,
     /// Brake engagement time `t_FC = t_FD + delay` [s].
     pub t_fc: Option<f64>,
-    /// Monitor that confirmed first (INTERFACE.md name).
+    /// Monitor that confirmed first (docs/interface.md name).
     pub first_monitor: Option<&'static str>,
     /// Deviation at `t_FD` [rad].
     pub dev_at_fd: Option<f64>,

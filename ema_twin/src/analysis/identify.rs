@@ -1,4 +1,4 @@
-//! `ema_twin identify`: the seed's identification tests 1–5 (§2.3) run on
+//! `ema_twin identify`: the paper's identification tests 1–5 (§2.3) run on
 //! the twin's plant and sensors, and Table 3 recovered from the sampled
 //! data by the estimators of `ema_analysis::identify` — or the same
 //! estimators on recorded bags (`--bag`), e.g. of real hardware.

@@ -25,7 +25,7 @@ use clap::Subcommand;
 /// The analysis subcommands (flattened into [`crate::cli::Command`]).
 #[derive(Debug, Subcommand)]
 pub enum AnalysisCommand {
-    /// Virtual identification: the seed's tests 1–5 on the twin, Table 3 recovered.
+    /// Virtual identification: the paper's tests 1–5 on the twin, Table 3 recovered.
     Identify(identify::Args),
     /// Dynamic compliance θo/Text (1–200 Hz, SES on/off) and load rejection.
     Compliance(compliance::Args),

@@ -19,7 +19,7 @@ pub struct SuiteTopic {
     pub best_effort_ok: bool,
 }
 
-/// Every topic of the suite, in recording order (INTERFACE.md).
+/// Every topic of the suite, in recording order (docs/interface.md).
 pub const SUITE_TOPICS: [SuiteTopic; 8] = [
     topic("joint_states", JointState::TYPE_NAME),
     topic("ema/currents", MotorCurrents::TYPE_NAME),

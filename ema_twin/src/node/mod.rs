@@ -1,4 +1,4 @@
-//! `ema_twin run`: the twin as a ROS 2 node (INTERFACE.md).
+//! `ema_twin run`: the twin as a ROS 2 node (docs/interface.md).
 //!
 //! ```text
 //! ema_twin run [--ros-args [-r __node:=NAME] [-r __ns:=/NS] [-r from:=to]

@@ -1,5 +1,5 @@
 //! The published topics, all relative (a namespace moves them) except
-//! `/clock`, all reliable, volatile, keep-last 10 (INTERFACE.md; set
+//! `/clock`, all reliable, volatile, keep-last 10 (docs/interface.md; set
 //! explicitly, never the crate defaults):
 //!
 //! | topic | type | content |

@@ -7,7 +7,7 @@ use std::fmt::Write as _;
 
 /// Virtual identification (identify).
 pub fn identify(ctx: &mut Ctx) {
-    ctx.push("## 4. Virtual identification (seed §2.3 tests 1–5)\n\n");
+    ctx.push("## 4. Virtual identification (the paper's §2.3 tests 1–5)\n\n");
     for sensors in ["ideal", "quantised", "table1"] {
         let (path, link) = ctx.fig(&format!("identify_{sensors}.png"));
         let r = ctx.run(&["identify", "--sensors", sensors, "--plot", &path]);
@@ -57,7 +57,9 @@ pub fn identify(ctx: &mut Ctx) {
 
 /// Dynamic compliance and load rejection.
 pub fn compliance(ctx: &mut Ctx) {
-    ctx.push("## 5. Load-disturbance rejection and dynamic compliance (MODEL.md §7.2)\n\n");
+    ctx.push(
+        "## 5. Load-disturbance rejection and dynamic compliance (docs/model-spec.md §7.2)\n\n",
+    );
     ctx.push(
         "Sine dwell of an extra output torque around the hold at +0.14 rad under −100 N·m \
          (method: [analyses.md](analyses.md#compliance)); `C = θo/Text`, SES on and off.\n\n",
@@ -304,7 +306,7 @@ pub fn sweeps(ctx: &mut Ctx) {
     );
     ctx.push(
         "The damper's braking torque `1.5 nd² λm² ω R'/(R'² + (nd ω L)²)` peaks at \
-         `R' = R + Rd = nd ω L`, i.e. `Rd` ≈ 20–37 Ω over the runaway speeds (MODEL.md §2.1): \
+         `R' = R + Rd = nd ω L`, i.e. `Rd` ≈ 20–37 Ω over the runaway speeds (docs/model-spec.md §2.1): \
          the deviation is smallest near 30–60 Ω and grows on both sides; it never exceeds 49 N·m at the \
          output, so it slows the runaway without stopping it.\n\n",
     );
@@ -338,7 +340,7 @@ pub fn sweeps(ctx: &mut Ctx) {
         &["sweep", "--param", "vq", "--values", "-28,28"],
         "sweep_vq",
     );
-    ctx.push("### 6.4 Brake engagement delay `t_FC − t_FD` (51 ms in the seed)\n\n");
+    ctx.push("### 6.4 Brake engagement delay `t_FC − t_FD` (51 ms in the paper)\n\n");
     sweep_table(
         ctx,
         "sweeps",
