@@ -81,7 +81,7 @@ pub fn apply_transient_args(p: &mut ModelParams, a: &TransientArgs) -> Result<()
     if let Some(v) = a.vd {
         p.scenario.vd_f = finite("--vd", v)?;
     }
-    if let Some(paper) = a.fault_random {
+    if let Some(seed) = a.fault_random {
         p.scenario.hardover = HardoverMode::Random;
         p.scenario.hardover_seed = seed;
     }

@@ -68,7 +68,7 @@ const TRANSIENT_HEAD: &str = "| options | t_FD [ms] | first monitor | dev@t_FD [
 
 /// Transients (damper, OSM, voltage limit), holds, convergence.
 pub fn model_core(ctx: &mut Ctx) {
-    ctx.push("## 1. Failure transient (docs/model-spec.md §7.3)\n\n");
+    ctx.push("## 1. Failure transient (model-spec.md §7.3)\n\n");
     ctx.push(
         "Hardover at `t_FI = 0` from the equilibrium at +0.14 rad under −100 N·m plus the \
          Table 2 harmonics (phase 0), `vq_f = −28 V`, `vd_f = 0`. Deviation `|θo − θo(t_FI)|`. \
@@ -158,7 +158,7 @@ pub fn model_core(ctx: &mut Ctx) {
          the monitor thresholds `[A15]`.\n\n",
     );
 
-    ctx.push("## 2. Nominal holds and the OSM false alarm (docs/model-spec.md §6.1, §8)\n\n");
+    ctx.push("## 2. Nominal holds and the OSM false alarm (model-spec.md §6.1, §8)\n\n");
     let holds: [&[&str]; 5] = [
         &["hold", "--loads", "static"],
         &["hold", "--loads", "table2"],
@@ -224,7 +224,7 @@ pub fn model_core(ctx: &mut Ctx) {
          (±0.048 A, `[A3]` phases 0).\n\n",
     );
 
-    ctx.push("## 3. Step-size convergence (docs/model-spec.md §8)\n\n");
+    ctx.push("## 3. Step-size convergence (model-spec.md §8)\n\n");
     let max_n = if ctx.quick { "2" } else { "8" };
     let r = ctx.run(&["converge", "--max-substeps", max_n]);
     cmd_block(ctx, &r);

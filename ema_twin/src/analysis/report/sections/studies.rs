@@ -57,9 +57,7 @@ pub fn identify(ctx: &mut Ctx) {
 
 /// Dynamic compliance and load rejection.
 pub fn compliance(ctx: &mut Ctx) {
-    ctx.push(
-        "## 5. Load-disturbance rejection and dynamic compliance (docs/model-spec.md §7.2)\n\n",
-    );
+    ctx.push("## 5. Load-disturbance rejection and dynamic compliance (model-spec.md §7.2)\n\n");
     ctx.push(
         "Sine dwell of an extra output torque around the hold at +0.14 rad under −100 N·m \
          (method: [analyses.md](analyses.md#compliance)); `C = θo/Text`, SES on and off.\n\n",
@@ -306,7 +304,7 @@ pub fn sweeps(ctx: &mut Ctx) {
     );
     ctx.push(
         "The damper's braking torque `1.5 nd² λm² ω R'/(R'² + (nd ω L)²)` peaks at \
-         `R' = R + Rd = nd ω L`, i.e. `Rd` ≈ 20–37 Ω over the runaway speeds (docs/model-spec.md §2.1): \
+         `R' = R + Rd = nd ω L`, i.e. `Rd` ≈ 20–37 Ω over the runaway speeds (model-spec.md §2.1): \
          the deviation is smallest near 30–60 Ω and grows on both sides; it never exceeds 49 N·m at the \
          output, so it slows the runaway without stopping it.\n\n",
     );
