@@ -85,13 +85,14 @@ fn brake_delay_moves_t_fc() {
     assert!(rows[1].dev_at_fc.unwrap() > rows[0].dev_at_fc.unwrap());
 }
 
+/// A dotted key reaches its parameter: with the paper's literal monitor set
+/// (where the OSM confirms first), a higher OSM threshold delays `t_FD`.
 #[test]
 fn dotted_keys_work() {
-    let rows = sweep(
-        &ModelParams::default(),
-        "monitors.osm_threshold",
-        "0.0175,0.05",
-    );
+    let mut p = ModelParams::default();
+    p.monitors.osm_filter = ema_model::params::OsmFilter::None;
+    let rows = sweep(&p, "monitors.osm_threshold", "0.0175,0.05");
+    assert_eq!(rows[0].first_monitor.as_deref(), Some("over_speed"));
     assert!(rows[1].t_fd.unwrap() > rows[0].t_fd.unwrap());
 }
 
