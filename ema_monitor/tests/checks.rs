@@ -60,7 +60,11 @@ struct Feed {
 
 impl Feed {
     fn new() -> Feed {
-        let p = ModelParams::default();
+        // The paper's six monitors (with the [A17] OSM filter): these tests pin
+        // the node's plumbing by monitor index; the added monitors of the
+        // default set are tested in ema_model/tests/default_monitors.rs.
+        let mut p = ModelParams::default();
+        p.monitors.osm_filter = ema_model::params::OsmFilter::Lowpass;
         Feed {
             checks: Checks::new(&p, &NodeParams::default()),
             start: Instant::now(),

@@ -47,7 +47,11 @@ fn feed(c: &mut Checks, ns: i64, iq: f64, now: Instant) {
 
 #[test]
 fn flags_and_diagnostics_follow_the_checks() {
-    let p = ModelParams::default();
+    // The paper's six monitors (with the [A17] OSM filter): these tests pin
+    // the node's plumbing by monitor index; the added monitors of the
+    // default set are tested in ema_model/tests/default_monitors.rs.
+    let mut p = ModelParams::default();
+    p.monitors.osm_filter = ema_model::params::OsmFilter::Lowpass;
     let mut c = Checks::new(&p, &NodeParams::default());
     let t0 = Instant::now();
     let at = |ms: u64| t0 + Duration::from_millis(ms);
