@@ -267,10 +267,17 @@ impl Monitor<'_> {
                     let answer = self.checks.borrow_mut().on_flap_cmd(m.data, now);
                     if let Err(why) = answer {
                         if let Some(n) = refused.allow() {
-                            let kept = self.checks.borrow().flap_cmd();
+                            let kept = match self.checks.borrow().flap_cmd() {
+                                Some(v) => format!("keeping {v} rad"),
+                                None => "no valid command yet".to_owned(),
+                            };
+                            let kind = match why {
+                                ema_model::InputError::NonFinite { .. } => "non-finite",
+                                _ => "out-of-range",
+                            };
                             self.logger.warn(&format!(
-                                "ema/flap_cmd: refused {} ({why}; {n} more not logged); \
-                                 keeping {kept:?} rad",
+                                "ema/flap_cmd: refused {kind} value {} ({why}; {n} more not \
+                                 logged); {kept}",
                                 m.data
                             ));
                         }
