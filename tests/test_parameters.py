@@ -168,11 +168,9 @@ def test_range_bounds_are_what_start_up_accepts(binary, name, ptype, node, ros, 
         proc.stop()
 
 
-@pytest.mark.xfail(reason="needs the rustdds DATA_FRAG inline-QoS fix (issue 9 defect 1): a reply of "
-                          "more than ~1.2 KB is fragmented and never reaches Fast DDS without it",
-                   strict=False)
 def test_describe_all_names_at_once(node, ros, repo_root):
-    """NEEDS THE RUSTDDS FRAGMENTATION FIX: every name in one describe_parameters request."""
+    """Every name in one describe_parameters request: a reply of several KB, sent
+    as DATA_FRAG (needs rustdds patch 0001, issue 9 defect 1)."""
     _, fqn = node
     names = names_of(ros, fqn, repo_root)
     r = ros.call_service(DescribeParameters, f"{fqn}/describe_parameters",
