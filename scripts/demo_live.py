@@ -14,8 +14,9 @@ What it does, on a free ROS_DOMAIN_ID, in namespace ``/demo``:
    diagnostics) to ``OUT/bag``;
 2. commands a move: streams ``--move`` rad on ``/demo/ema/flap_cmd`` at 20 Hz
    (a set point, as a flight-control computer sends it) until ``θo`` has
-   settled on it (within 4 mrad for 0.5 s: the Table 2 load harmonics move
-   the output by up to ±3.2 mrad);
+   settled on it: its mean over the last 0.5 s within 6 mrad of the command
+   (the Table 2 static load holds the output about 3.4 mrad off, and its
+   harmonics move it by up to ±3.2 mrad about that mean);
 3. injects the control hardover (``vq = --vq``, ``vd = --vd`` V, now) through
    ``/demo/ema/inject_fault``;
 4. prints both lanes' detections with their times: the twin's MON lane
@@ -32,6 +33,7 @@ Exit status 0 when every step worked and both lanes detected the fault.
 from __future__ import annotations
 
 import argparse
+import collections
 import math
 import os
 import subprocess
@@ -43,7 +45,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from bench_ros import RELEASE, ROOT, Node, Reader, claim_domain, ns_of, qos  # noqa: E402
 
 NS = "/demo"
-SETTLED = 4e-3  # [rad]: |θo - command| within the load harmonics' ±3.2 mrad
+SETTLED = 6e-3  # [rad]: |mean θo over SETTLE_WINDOW - command|: the Table 2 hold error is ~3.4 mrad
+SETTLE_WINDOW = 0.5  # [s] of twin time
 
 
 def say(text: str) -> None:
@@ -107,16 +110,28 @@ class Lanes:
     def __init__(self, node):
         from ema_msgs.msg import MonitorFlags
         from sensor_msgs.msg import JointState
-        self.joints = Reader(node, JointState, f"{NS}/joint_states", qos(1000))
+        # Small keep-last depths: the streams run at 1 kHz and only their latest
+        # samples matter here (detection is latched in MonitorFlags), so on a busy
+        # machine Fast DDS drops the older ones instead of this process
+        # deserialising every message and falling behind.
+        self.joints = Reader(node, JointState, f"{NS}/joint_states", qos(20))
         self.lanes = {
-            "twin MON lane": Reader(node, MonitorFlags, f"{NS}/ema/monitor_flags", qos(1000)),
-            "ema_monitor": Reader(node, MonitorFlags, f"{NS}/ema_monitor/monitor_flags", qos(1000)),
+            "twin MON lane": Reader(node, MonitorFlags, f"{NS}/ema/monitor_flags", qos(5)),
+            "ema_monitor": Reader(node, MonitorFlags, f"{NS}/ema_monitor/monitor_flags", qos(5)),
         }
         self.theta_o = None
+        self.window: collections.deque[tuple[int, float]] = collections.deque()  # (stamp ns, θo)
         self.stamp_ns = None
         self.start_ns = None  # stamp of the first joint state: the run's t = 0
         self.seen: set[str] = set()
         self.detections: dict[str, object] = {}
+
+    def settled_on(self, target: float) -> bool:
+        """Whether the mean θo over the last SETTLE_WINDOW s of twin time is within SETTLED of ``target``."""
+        if not self.window or self.window[-1][0] - self.window[0][0] < 0.95 * SETTLE_WINDOW * 1e9:
+            return False
+        mean = sum(x for _, x in self.window) / len(self.window)
+        return abs(mean - target) < SETTLED
 
     def poll(self, wait: float = 0.005) -> None:
         got = False
@@ -125,6 +140,9 @@ class Lanes:
             if i:
                 self.theta_o = m.position[i[0]]
                 self.stamp_ns = ns_of(m.header.stamp)
+                self.window.append((self.stamp_ns, self.theta_o))
+                while self.stamp_ns - self.window[0][0] > SETTLE_WINDOW * 1e9:
+                    self.window.popleft()
                 self.start_ns = self.start_ns or self.stamp_ns
             got = True
         for lane, reader in self.lanes.items():
@@ -188,19 +206,18 @@ def main() -> int:
         say(f"commanding θ = {a.move:+.3f} rad on {NS}/ema/flap_cmd (20 Hz set point stream)")
         t_move = time.monotonic()
         next_cmd = 0.0
-        settled_since = None
+        move_start = None
         while True:
             now = time.monotonic()
             if now >= next_cmd:
                 cmd.publish(Float64(data=a.move))
                 next_cmd = now + 0.05
             lanes.poll()
-            if lanes.theta_o is not None and abs(lanes.theta_o - a.move) < SETTLED:
-                settled_since = settled_since or now
-                if now - settled_since > 0.5:
-                    break
-            else:
-                settled_since = None
+            if move_start is None and lanes.stamp_ns is not None:
+                move_start = lanes.stamp_ns
+                lanes.window.clear()  # the window starts with the move
+            if lanes.settled_on(a.move):
+                break
             if now - t_move > 30.0:
                 raise SystemExit(f"demo: θo = {lanes.theta_o} did not settle on {a.move} within 30 s")
         say(f"move done in {time.monotonic() - t_move:.2f} s: θo = {lanes.theta_o:+.5f} rad")
