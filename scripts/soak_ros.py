@@ -192,32 +192,38 @@ def soak(rclpy_node, ns: str, a, twin: Node, monitor: Node) -> dict:
     smaps_warm: dict[str, dict[str, int]] = {}
     print(f"{'t [s]':>7} {'twin RSS':>9} {'mon RSS':>9} {'joints %':>9} {'flags %':>9} {'late':>6} "
           f"{'dropped':>7}", file=sys.stderr, flush=True)
-    while (now := time.monotonic()) < end:
-        got = False
-        for name, reader in readers.items():
-            while (stamp := reader.stamp_ns()) is not None:
-                streams[name].add(stamp)
-                got = True
-        while (d := diags.take()) is not None:
-            last_twin = twin_values(d) or last_twin
-        if now >= next_rss:
-            for track in rss.values():
-                track.sample(now - start)
-            if a.smaps and not smaps_warm and now - start >= a.warmup:
-                smaps_warm = {"twin": smaps(twin.pid), "monitor": smaps(monitor.pid)}
-            next_rss += a.rss_interval
-        if now >= next_row:
-            row(now - start, rss, streams, last_twin)
-            next_row += a.interval
-        if twin.popen.poll() is not None or monitor.popen.poll() is not None:
-            raise SystemExit(f"a node exited during the soak; logs: {twin.log}, {monitor.log}")
-        if not got:
-            joints.wait(0.01)
+    interrupted = False
+    try:
+        while (now := time.monotonic()) < end:
+            got = False
+            for name, reader in readers.items():
+                while (stamp := reader.stamp_ns()) is not None:
+                    streams[name].add(stamp)
+                    got = True
+            while (d := diags.take()) is not None:
+                last_twin = twin_values(d) or last_twin
+            if now >= next_rss:
+                for track in rss.values():
+                    track.sample(now - start)
+                if a.smaps and not smaps_warm and now - start >= a.warmup:
+                    smaps_warm = {"twin": smaps(twin.pid), "monitor": smaps(monitor.pid)}
+                next_rss += a.rss_interval
+            if now >= next_row:
+                row(now - start, rss, streams, last_twin)
+                next_row += a.interval
+            if twin.popen.poll() is not None or monitor.popen.poll() is not None:
+                raise SystemExit(f"a node exited during the soak; logs: {twin.log}, {monitor.log}")
+            if not got:
+                joints.wait(0.01)
+    except KeyboardInterrupt:  # Ctrl-C ends the window early; what was measured is reported
+        interrupted = True
+        print("soak: interrupted, reporting the window so far", file=sys.stderr, flush=True)
     elapsed = time.monotonic() - start
     for track in rss.values():
         track.sample(elapsed)
     row(elapsed, rss, streams, last_twin)
-    result = {"duration_s": round(elapsed, 1), "publish_rate_hz": a.rate, "warmup_s": a.warmup}
+    result = {"duration_s": round(elapsed, 1), "publish_rate_hz": a.rate, "warmup_s": a.warmup,
+              "interrupted": interrupted}
     for name, s in streams.items():
         result[name] = s.summary()
     for name, proc in (("twin", twin), ("monitor", monitor)):
@@ -246,6 +252,8 @@ def row(t: float, rss: dict, streams: dict, last_twin: dict | None) -> None:
 def verdict(r: dict) -> list[str]:
     """The targets that failed."""
     failed = []
+    if r.get("interrupted"):
+        failed.append(f"interrupted after {r['duration_s']:.0f} s")
     for name in ("joint_states", "monitor_flags"):
         if not r[name]["delivery_percent"] >= DELIVERY_TARGET:
             failed.append(f"{name} delivery {r[name]['delivery_percent']:.4f} % < {DELIVERY_TARGET} %")
