@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import math
+import random
 import re
 import signal
 import statistics
@@ -342,7 +343,19 @@ def test_hardover_at_start_matches_the_offline_transient(release_binary, process
     """`node.fault_at_start` arms the scenario's hardover at model time 0, so the
     node runs the very samples of `ema_twin transient` (harmonics start at t = 0
     with the fault in both)."""
-    offline = offline_t_fd(release_binary, "initial.theta_o=0.14")
+    # The live twin injects at whatever phase its Table 2 harmonics (and random
+    # part) have then, from a hold it has kept for a while: the offline twin gives
+    # the range of t_FD over settled holds (0.5 s) at random harmonic phases.
+    rng = random.Random(9)
+    offline_runs = [
+        offline_t_fd(release_binary, "initial.theta_o=0.14", "scenario.settle=0.5",
+                     "load.harmonic_phases=[" + ",".join(f"{rng.uniform(0.0, 2.0 * math.pi):.4f}"
+                                                          for _ in range(5)) + "]")
+        for _ in range(12)
+    ]
+    offline = offline_runs[0]
+    t_fd_range = (min(r["t_fd"] for r in offline_runs), max(r["t_fd"] for r in offline_runs))
+    assert len({r["first_monitor"] for r in offline_runs}) == 1, offline_runs
     ns = "/fault0"
     start_twin(processes, release_binary, "twin_fault0", "-p", "initial.theta_o:=0.14",
                "-p", "node.fault_at_start:=true", ns=ns)
@@ -370,7 +383,19 @@ def fault_twin(release_binary, module_processes):
 
 def test_hardover_by_service_is_detected_then_reset(fault_twin, release_binary, ros):
     ns = "/hv"
-    offline = offline_t_fd(release_binary, "initial.theta_o=0.14")
+    # The live twin injects at whatever phase its Table 2 harmonics (and random
+    # part) have then, from a hold it has kept for a while: the offline twin gives
+    # the range of t_FD over settled holds (0.5 s) at random harmonic phases.
+    rng = random.Random(9)
+    offline_runs = [
+        offline_t_fd(release_binary, "initial.theta_o=0.14", "scenario.settle=0.5",
+                     "load.harmonic_phases=[" + ",".join(f"{rng.uniform(0.0, 2.0 * math.pi):.4f}"
+                                                          for _ in range(5)) + "]")
+        for _ in range(12)
+    ]
+    offline = offline_runs[0]
+    t_fd_range = (min(r["t_fd"] for r in offline_runs), max(r["t_fd"] for r in offline_runs))
+    assert len({r["first_monitor"] for r in offline_runs}) == 1, offline_runs
     start = ros.wait_for_message(JointState, f"{ns}/joint_states", timeout=15.0)
     # The Table 2 harmonics move the held output by up to 3.2 mrad (`ema_twin hold`: pos_err_max).
     assert abs(start.position[1] - 0.14) < 4e-3
@@ -383,12 +408,12 @@ def test_hardover_by_service_is_detected_then_reset(fault_twin, release_binary, 
         flags = first_matching(reader, lambda f: f.fault_detected and f.brake_engaged, 10.0,
                                "fault detected and brakes engaged")
     t_fd = secs(flags.fault_detected_stamp) - secs(response.fault_stamp)
-    print(f"\nhardover by service: t_FD {t_fd * 1e3:.3f} ms (offline, fault at harmonics phase 0: "
-          f"{offline['t_fd'] * 1e3:.3f} ms)")
+    print(f"\nhardover by service: t_FD {t_fd * 1e3:.3f} ms (offline, settled holds at 12 random "
+          f"harmonic phases: {t_fd_range[0] * 1e3:.3f} .. {t_fd_range[1] * 1e3:.3f} ms)")
     assert flags.first_monitor == offline["first_monitor"]
-    # Injected at a random phase of the Table 2 harmonics: offline, shifting all
-    # harmonic phases over 0..5 rad moves t_FD over 62.0..64.8 ms, so 3 ms.
-    assert abs(t_fd - offline["t_fd"]) < 3e-3
+    # 1 ms beyond the offline range: 12 draws do not reach its extremes, and the
+    # live random load part is at another point of its sequence.
+    assert t_fd_range[0] - 1e-3 <= t_fd <= t_fd_range[1] + 1e-3
     assert not flags.inverter_enabled and flags.damper_active and flags.brake_commanded
     currents = ros.wait_for_message(MotorCurrents, f"{ns}/ema/currents")
     assert not currents.inverter_enabled and currents.vd == 0.0 and currents.vq == 0.0
