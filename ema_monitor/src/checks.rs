@@ -10,6 +10,7 @@
 //! | `joint_states` + `ema/flap_cmd` | `θdem − θo`, `θdem` = the command through the same saturation and rate limit as the MON lane | position_deviation |
 //! | `ema/currents` | `iq` (as the drive reports it), `ia + ib + ic`, `|i_αβ|` of `ia, ib, ic` | over_current, currents_consistency, current_magnitude |
 //! | `joint_states` + `ema/flap_cmd` | `sign(θo − θdem)·ωo` | runaway |
+//! | `joint_states` + `ema/flap_cmd` | `|LP(θdem − θo)|` | sustained_deviation |
 //! | `ema/stator_temperature` | `T` [°C] | over_temperature |
 //!
 //! The quantities are derived by [`MonSignals::inputs`], the twin's MON

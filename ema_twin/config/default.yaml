@@ -91,7 +91,7 @@ ema_twin:
       persistence: up_down  # up_down | reset [A14]
       osm_threshold: 0.0175 # [rad/s] (paper)
       osm_count: 250        # (paper)
-      osm_filter: extended  # none (paper's six) | lowpass [A17] | extended (lowpass + [A21], [A22]) [A20]
+      osm_filter: extended  # none (paper's six) | lowpass [A17] | extended (lowpass + [A21]-[A23]) [A20]
       osm_filter_hz: 0.3    # [Hz] [A17] (see docs/model.md: no false alarm in the Table 2 hold and 100 N m steps)
       over_current_threshold: 4.4
       over_current_count: 50
@@ -109,6 +109,9 @@ ema_twin:
       runaway_count: 50     # [A21]
       current_magnitude_threshold: 7.0  # [A] on |i_alpha_beta| [A22]
       current_magnitude_count: 50       # [A22]
+      sustained_threshold: 0.007  # [rad] on the low-passed position error [A23]
+      sustained_filter_hz: 2.0    # [Hz] low-pass on the position error [A23]
+      sustained_count: 2000       # [A23]
     initial:
       theta_o: 0.0          # start (static equilibrium) and first command [rad]
     scenario:               # section 7.3 failure transient

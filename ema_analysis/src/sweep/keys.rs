@@ -176,7 +176,9 @@ pub fn apply(p: &ModelParams, key: &ParamKey, value: &str) -> Result<ModelParams
 }
 
 /// `none` (the literal OSM), `default` (low-pass at the built-in default
-/// cut-off) or a cut-off in Hz (finite, > 0).
+/// cut-off), a cut-off in Hz (finite, > 0), `default:W` (the default set
+/// with the runaway speed `ω_r = W` rad/s) or `sustained:E` (the default set
+/// with the sustained-deviation threshold `e_s = E` rad `[A23]`).
 pub fn apply_osm_filter(p: &ModelParams, value: &str) -> Result<ModelParams, KeyError> {
     const KEY: &str = "monitors.osm_filter";
     let mut q = p.clone();
@@ -186,7 +188,7 @@ pub fn apply_osm_filter(p: &ModelParams, value: &str) -> Result<ModelParams, Key
             bad(
                 KEY,
                 value,
-                "expected none, default, a cut-off in Hz or default:W (W in rad/s)",
+                "expected none, default, a cut-off in Hz, default:W (W in rad/s) or sustained:E (E in rad)",
             )
         })?;
         if !(f.is_finite() && f > 0.0) {
@@ -208,6 +210,12 @@ pub fn apply_osm_filter(p: &ModelParams, value: &str) -> Result<ModelParams, Key
             q.monitors.osm_filter = OsmFilter::Extended;
             q.monitors.osm_filter_hz = d.osm_filter_hz;
             q.monitors.runaway_speed = positive(&v["default:".len()..], "runaway speed")?;
+        }
+        v if v.starts_with("sustained:") => {
+            q.monitors.osm_filter = OsmFilter::Extended;
+            q.monitors.osm_filter_hz = d.osm_filter_hz;
+            q.monitors.sustained_threshold =
+                positive(&v["sustained:".len()..], "sustained-deviation threshold")?;
         }
         hz => {
             q.monitors.osm_filter = OsmFilter::Lowpass;

@@ -9,6 +9,7 @@ pub mod persistence;
 pub mod reaction;
 pub mod runaway;
 pub mod signals;
+pub mod sustained_deviation;
 
 use crate::com::{foc, shaping::CommandShaper};
 use crate::params::ModelParams;

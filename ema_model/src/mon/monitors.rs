@@ -1,12 +1,14 @@
 //! The MON-lane health monitors (§6): symptom predicates with persistence,
 //! shared by the twin's MON lane and the `ema_monitor` node. The bank holds
 //! the paper's six ([`MonitorId::ALL`]) and, with `osm_filter: extended`,
-//! the added monitors of `[A20]` ([`MonitorId::ADDED`]) after them.
+//! the added monitors of `[A20]` ([`MonitorId::ADDED`]: `[A21]`–`[A23]`)
+//! after them.
 
 use std::ops::Deref;
 
 use super::persistence::Persistence;
 use super::runaway::speed_away;
+use super::sustained_deviation::SustainedDeviation;
 use crate::filters::Lowpass1;
 use crate::params::ModelParams;
 
@@ -29,14 +31,20 @@ pub enum MonitorId {
     Runaway,
     /// `[A22]` `|i_αβ,MON| > I_mag`.
     CurrentMagnitude,
+    /// `[A23]` `|LP_fs(θdem − θo,MON)| > e_s`.
+    SustainedDeviation,
 }
 
 /// Most monitors a bank holds.
-pub const MAX_MONITORS: usize = 8;
+pub const MAX_MONITORS: usize = 9;
 
 impl MonitorId {
     /// The added monitors of `[A20]`, in message order after the six.
-    pub const ADDED: [MonitorId; 2] = [MonitorId::Runaway, MonitorId::CurrentMagnitude];
+    pub const ADDED: [MonitorId; 3] = [
+        MonitorId::Runaway,
+        MonitorId::CurrentMagnitude,
+        MonitorId::SustainedDeviation,
+    ];
 
     /// The paper's six, in message order.
     pub const ALL: [MonitorId; 6] = [
@@ -59,6 +67,7 @@ impl MonitorId {
             MonitorId::OverTemperature => "over_temperature",
             MonitorId::Runaway => "runaway",
             MonitorId::CurrentMagnitude => "current_magnitude",
+            MonitorId::SustainedDeviation => "sustained_deviation",
         }
     }
 
@@ -77,7 +86,9 @@ impl MonitorId {
             MonitorId::OverCurrent
             | MonitorId::CurrentsConsistency
             | MonitorId::CurrentMagnitude => "A",
-            MonitorId::MechanicalConsistency | MonitorId::PositionDeviation => "rad",
+            MonitorId::MechanicalConsistency
+            | MonitorId::PositionDeviation
+            | MonitorId::SustainedDeviation => "rad",
             MonitorId::OverTemperature => "degC",
         }
     }
@@ -147,6 +158,7 @@ pub struct MonitorBank {
     osm_filter: Option<Lowpass1>,
     runaway_filter: Lowpass1,
     eps_r: f64,
+    sustained: SustainedDeviation,
     first: Option<MonitorId>,
 }
 
@@ -188,6 +200,7 @@ impl MonitorBank {
                 MonitorId::CurrentMagnitude => {
                     (m.current_magnitude_threshold, m.current_magnitude_count)
                 }
+                MonitorId::SustainedDeviation => (m.sustained_threshold, m.sustained_count),
             };
             persist[k] = Persistence::new(m.persistence, count, ts_ns);
             states.states[k] = MonitorState {
@@ -207,6 +220,7 @@ impl MonitorBank {
                 .then(|| Lowpass1::new(m.osm_filter_hz, p.sim.ts)),
             runaway_filter: Lowpass1::new(m.runaway_filter_hz, p.sim.ts),
             eps_r: m.runaway_deviation,
+            sustained: SustainedDeviation::new(m.sustained_filter_hz, p.sim.ts),
             first: None,
         }
     }
@@ -223,8 +237,16 @@ impl MonitorBank {
             None => w,
         });
         let eps_r = self.eps_r;
-        let omega_r = if self.states.len > MonitorId::ALL.len() {
+        let added = self.states.len > MonitorId::ALL.len();
+        let omega_r = if added {
             omega_o.map(|w| self.runaway_filter.step_dt(w, dt))
+        } else {
+            None
+        };
+        let sustained = if added {
+            x.pos_error
+                .filter(|e| e.is_finite())
+                .map(|e| self.sustained.step(e, dt))
         } else {
             None
         };
@@ -245,6 +267,7 @@ impl MonitorBank {
                     .zip(x.pos_error)
                     .map(|(w, e)| speed_away(w, e, eps_r)),
                 MonitorId::CurrentMagnitude => x.i_mag,
+                MonitorId::SustainedDeviation => sustained,
             };
             match v.filter(|v| v.is_finite()) {
                 Some(v) => {
@@ -320,5 +343,6 @@ impl MonitorBank {
             f.y = 0.0;
         }
         self.runaway_filter.y = 0.0;
+        self.sustained.reset();
     }
 }

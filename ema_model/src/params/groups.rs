@@ -504,12 +504,13 @@ pub enum OsmFilter {
     Lowpass,
     /// The project's default set `[A20]`: the six monitors with the OSM
     /// low-passed as in `lowpass`, plus the added monitors `runaway`
-    /// `[A21]` and `current_magnitude` `[A22]` (docs/model.md §4, default monitor set).
+    /// `[A21]`, `current_magnitude` `[A22]` and `sustained_deviation`
+    /// `[A23]` (docs/model.md §4, default monitor set).
     Extended,
 }
 
 impl OsmFilter {
-    /// Whether the added monitors `[A21]`, `[A22]` are in the set (only
+    /// Whether the added monitors `[A21]`–`[A23]` are in the set (only
     /// with `extended`; `none` is the paper's literal six).
     pub fn added_monitors(self) -> bool {
         self == OsmFilter::Extended
@@ -590,6 +591,23 @@ pub struct MonitorParams {
     pub current_magnitude_threshold: f64,
     /// Current-magnitude counter `[A22]` [samples]. Default 50.
     pub current_magnitude_count: u32,
+    /// Sustained-deviation monitor `[A23]` (with `osm_filter: extended`):
+    /// threshold `e_s` on the low-passed position error
+    /// `|LP_fs(θdem − θo,MON)|` [rad]. Default 0.007: with 2000 counts,
+    /// no confirmation after a +100 N·m load step in 30 + 40 Table 1 holds,
+    /// where 6 mrad false-alarms (the COM/MON output-channel offset plus the
+    /// step's compliance transient reach 9.1 mrad for less than 0.2 s;
+    /// docs/analyses.md, default monitor set).
+    pub sustained_threshold: f64,
+    /// Sustained-deviation monitor `[A23]`: cut-off `f_s` of the
+    /// first-order low-pass on the position error [Hz]. Default 2: it
+    /// removes the output's harmonic motion under the Table 2 loads and
+    /// the noise; 5 Hz lets more of the load-step transient through.
+    pub sustained_filter_hz: f64,
+    /// Sustained-deviation counter `[A23]` [samples]. Default 2000 (0.2 s):
+    /// longer than the part of a load-step transient above `e_s` (1000
+    /// counts at 8 mrad false-alarm in a Table 1 hold).
+    pub sustained_count: u32,
 }
 
 impl Default for MonitorParams {
@@ -616,6 +634,9 @@ impl Default for MonitorParams {
             runaway_count: 50,
             current_magnitude_threshold: 7.0,
             current_magnitude_count: 50,
+            sustained_threshold: 0.007,
+            sustained_filter_hz: 2.0,
+            sustained_count: 2000,
         }
     }
 }

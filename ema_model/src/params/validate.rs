@@ -303,6 +303,16 @@ impl ModelParams {
             "monitors.current_magnitude_count",
             mo.current_magnitude_count,
         )?;
+        positive("monitors.sustained_threshold", mo.sustained_threshold)?;
+        positive("monitors.sustained_filter_hz", mo.sustained_filter_hz)?;
+        if mo.sustained_filter_hz >= 0.5 / s.ts {
+            return Err(bad(
+                "monitors.sustained_filter_hz",
+                mo.sustained_filter_hz,
+                "must be below the Nyquist frequency 1/(2 Ts)",
+            ));
+        }
+        count("monitors.sustained_count", mo.sustained_count)?;
 
         let th = self.initial.theta_o;
         if !(th.is_finite() && th.abs() <= d.theta_stop) {
