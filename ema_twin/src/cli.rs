@@ -68,9 +68,10 @@ pub struct TransientArgs {
     #[arg(long, value_name = "SEED")]
     pub fault_random: Option<u64>,
     /// Monitor set: none (the paper's literal six), default (the project's
-    /// set [A20]), a cut-off in Hz (the six, OSM low-passed), or default:W
-    /// (the default set with the runaway speed W rad/s).
-    #[arg(long, value_name = "none|default|HZ|default:W")]
+    /// set [A20]), a cut-off in Hz (the six, OSM low-passed), default:W
+    /// (the default set with the runaway speed W rad/s) or sustained:E (the
+    /// default set with the sustained-deviation threshold E rad [A23]).
+    #[arg(long, value_name = "none|default|HZ|default:W|sustained:E")]
     pub osm_filter: Option<String>,
     /// Simulated time after the fault [s].
     #[arg(long, value_name = "S")]
