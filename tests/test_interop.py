@@ -153,18 +153,16 @@ def test_rustdds_clean_stop_leaves_no_ghost_endpoints(release_binary, processes,
 
 # --------------------------------------------------------------------------- rustdds: late-matched writer
 
-@pytest.mark.xfail(strict=False, reason="defect 4 is only partly fixed by patch 0003: with it 4 of 200 "
-                   "commands were still lost at load average ~19 (96 of 200 without it); "
-                   "see docs/upstream/rustdds-preemptive-acknack.md")
 def test_rustdds_one_shot_commands_from_fresh_publishers_all_arrive(twin_and_monitor, ros):
     """200 one-shot commands, each from a fresh rclpy publisher that publishes as
     soon as it has matched both subscribers (twin and monitor) and lives at most
-    ``KEEP_ALIVE`` s after that, like ``ros2 topic pub --once`` (whose default
+    ``keep_alive`` s after that, like ``ros2 topic pub --once`` (whose default
     keep-alive is 0.1 s). The twin's volatile reliable reader often learns of the
-    writer only after the writer's DATA arrived, and drops it; it must get the
-    sample back from the writer while the writer still exists (patch 0003). Each
-    value differs from the previous one, and the twin's accepted-command counter
-    must step by exactly one per command, so a single lost sample is caught."""
+    writer only after the writer's DATA arrived; it must keep what the writer sent
+    it until it matches the writer (patch 0004), and get back anything else from
+    the writer at once (patch 0003). Each value differs from the previous one, and
+    the twin's accepted-command counter must step by exactly one per command, so a
+    single lost sample is caught. Meant to pass with the cores loaded as well."""
     count, keep_alive, grace = 200, 1.0, 0.5
     topic = f"{NS}/ema/flap_cmd"
 
