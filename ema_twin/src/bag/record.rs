@@ -3,7 +3,8 @@
 //! `ros2 bag record -o DIR`.
 //!
 //! * Topics: the suite's by default ([`super::suite::SUITE_TOPICS`], `/clock`
-//!   included: it enters the bag only if something publishes it); or the
+//!   and the monitor node's `ema_monitor/monitor_flags` included: each enters
+//!   the bag only if something publishes it); or the
 //!   named ones. Names resolve like the nodes' (`-r __ns:=/NS` moves the
 //!   relative suite names, `-r from:=to` remaps); a name that is not a suite
 //!   topic takes its type from DDS discovery (waiting up to

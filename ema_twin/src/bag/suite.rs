@@ -19,8 +19,11 @@ pub struct SuiteTopic {
     pub best_effort_ok: bool,
 }
 
-/// Every topic of the suite, in recording order (docs/interface.md).
-pub const SUITE_TOPICS: [SuiteTopic; 8] = [
+/// Every topic of the suite, in recording order (docs/interface.md): the
+/// twin's, `/clock`, then the monitor node's (`~/monitor_flags` of a node
+/// named `ema_monitor`; a monitor run under another name is recorded by
+/// naming its topic).
+pub const SUITE_TOPICS: [SuiteTopic; 9] = [
     topic("joint_states", JointState::TYPE_NAME),
     topic("ema/currents", MotorCurrents::TYPE_NAME),
     topic("ema/stator_temperature", Temperature::TYPE_NAME),
@@ -33,7 +36,12 @@ pub const SUITE_TOPICS: [SuiteTopic; 8] = [
         type_name: Clock::TYPE_NAME,
         best_effort_ok: true,
     },
+    topic(MONITOR_FLAGS, MonitorFlags::TYPE_NAME),
 ];
+
+/// The monitor node's flags topic, relative: `~/monitor_flags` of a node
+/// named `ema_monitor` in the recorder's namespace.
+pub const MONITOR_FLAGS: &str = "ema_monitor/monitor_flags";
 
 const fn topic(name: &'static str, type_name: &'static str) -> SuiteTopic {
     SuiteTopic {
@@ -125,6 +133,17 @@ mod tests {
             assert!(!info.schema_text.is_empty());
         }
         assert!(topic_info("/x", "nope_msgs/msg/Nothing", offered_qos()).is_err());
+    }
+
+    #[test]
+    fn the_monitor_nodes_flags_are_a_suite_topic() {
+        let t = SUITE_TOPICS
+            .iter()
+            .find(|t| t.name == MONITOR_FLAGS)
+            .expect("the monitor's flags topic");
+        assert_eq!(t.type_name, "ema_msgs/msg/MonitorFlags");
+        // the twin's own flags stay in as well
+        assert!(SUITE_TOPICS.iter().any(|t| t.name == "ema/monitor_flags"));
     }
 
     #[test]
