@@ -44,10 +44,18 @@ fn bad_hash(type_name: &str, e: impl std::fmt::Display) -> RosError {
 /// hash, which every endpoint of the type announces in discovery (as rmw
 /// does since Iron: `ros2 topic info -v` shows it).
 pub fn message_type_name<T: RosType>() -> Result<MessageTypeName, RosError> {
-    let (package, base) = split_type(T::TYPE_NAME);
+    message_type_name_of(T::TYPE_NAME)
+}
+
+/// [`message_type_name`] of the message type named `type_name`
+/// (`pkg/msg/Type`), for endpoints whose type is known only at run time
+/// (the recorder's and player's raw endpoints). Fails for a type that the
+/// `ema_msgs` registry does not know.
+pub fn message_type_name_of(type_name: &str) -> Result<MessageTypeName, RosError> {
+    let (package, base) = split_type(type_name);
     MessageTypeName::new(package, base)
-        .with_type_hash(&type_hash(T::TYPE_NAME)?)
-        .map_err(|e| bad_hash(T::TYPE_NAME, e))
+        .with_type_hash(&type_hash(type_name)?)
+        .map_err(|e| bad_hash(type_name, e))
 }
 
 /// The `ros2-client` type name of a service type, with the RIHS01 hashes

@@ -12,7 +12,9 @@
 //! These entities are made directly on the context's DDS participant, so
 //! they match any ROS 2 peer but are not listed under the node's name in
 //! the ROS graph (`ros_discovery_info`), which `ros2-client` only offers for
-//! its typed entities.
+//! its typed entities. Like the nodes' endpoints they announce their type's
+//! RIHS01 hash in USER_DATA (`typehash=RIHS01_…;`) where the `ema_msgs`
+//! registry knows the type.
 
 use ema_ros::ros2_client::{Context, MessageTypeName, Name, Node, QosProfile};
 use rustdds::no_key::{DataWriter, DeserializerAdapter, SerializerAdapter, SimpleDataReader};
@@ -125,7 +127,12 @@ fn dds_topic(
         _ => return Err(format!("type {type_name:?} is not pkg/msg/Type")),
     };
     let ros_name = Name::parse(name).map_err(|e| format!("topic name {name:?}: {e}"))?;
-    node.create_topic(&ros_name, MessageTypeName::new(pkg, base), qos)
+    // The RIHS01 hash, announced in discovery as the nodes' endpoints do,
+    // where the `ema_msgs` registry knows the type (its own and the std
+    // types of the suite); other types go without, as before.
+    let ros_type = ema_ros::node::message_type_name_of(type_name)
+        .unwrap_or_else(|_| MessageTypeName::new(pkg, base));
+    node.create_topic(&ros_name, ros_type, qos)
         .map_err(|e| format!("topic {name} [{type_name}]: {e}"))
 }
 
