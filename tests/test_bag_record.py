@@ -21,6 +21,7 @@ from conftest import default_qos, read_rosbags
 
 RECORDING = r"ema_twin record: recording (\d+) topic"
 READY = r"ema_twin: ready as (\S+)"
+MONITOR_READY = r"ema_monitor: ready as (\S+)"
 SUITE = ["/joint_states", "/ema/currents", "/ema/stator_temperature", "/ema/monitor_flags",
          "/diagnostics"]
 CHUNK_MAX_S = 1.0  # ema_bag's chunk duration bound
@@ -148,6 +149,59 @@ def test_record_the_running_twin_on_every_suite_topic(processes, release_binary,
     assert counts[f"{ns}/joint_states"] == len(joints)
     # the same samples on every state topic
     assert abs(len(data[f"{ns}/ema/currents"]) - len(joints)) <= 5
+
+
+def test_record_twin_and_monitor_holds_the_monitors_flags(processes, release_binary, tmp_path):
+    """The default topic set includes the monitor node's ``~/monitor_flags``
+    (``/<ns>/ema_monitor/monitor_flags``) beside the twin's own MON-lane flags."""
+    ns = "/rec_mon"
+    out = tmp_path / "suite"
+    processes.start("twin", [release_binary("ema_twin"), "run", "--ros-args",
+                             "-r", f"__ns:={ns}"], ready=READY)
+    monitor = processes.start("monitor", [release_binary("ema_monitor"), "--ros-args",
+                                          "-r", f"__ns:={ns}"], ready=MONITOR_READY)
+    rec = start_recorder(processes, release_binary, out, ns)
+    rec.wait_for_output(rf"{ns}/ema_monitor/monitor_flags matched [1-9]", timeout=15)
+    time.sleep(2.0)
+    rec.send_signal(signal.SIGTERM)
+    assert rec.wait(10) == 0, rec.tail()
+    assert monitor.is_running()
+    data = read_rosbags(out)
+    flags = data.get(f"{ns}/ema_monitor/monitor_flags")
+    assert flags, f"the monitor's flags are not in the bag: {sorted(data)}"
+    assert f"{ns}/ema/monitor_flags" in data, sorted(data)
+    # the monitor node's messages, not the twin's MON lane ("mon_lane")
+    assert {m.source for _, m in flags} == {"ema_monitor"}, {m.source for _, m in flags}
+    assert {m.source for _, m in data[f"{ns}/ema/monitor_flags"]} == {"mon_lane"}
+    assert all(not m.fault_detected for _, m in flags)  # a healthy twin
+    counts = check_mcap_structure(out / "suite_0.mcap")
+    assert counts[f"{ns}/ema_monitor/monitor_flags"] == len(flags)
+    meta = (out / "metadata.yaml").read_text()
+    assert f"name: {ns}/ema_monitor/monitor_flags" in meta
+
+
+def test_recorders_readers_announce_rosidls_type_hashes(processes, release_binary, ros_node,
+                                                        tmp_path):
+    """The recorder's raw readers announce their type's RIHS01 hash in discovery,
+    as the nodes' endpoints do (rclpy shows ``INVALID`` otherwise), and it is rosidl's."""
+    from test_interop_ros2client import rosidl_type_hash
+    ns = "/rec_hash"
+    rec = start_recorder(processes, release_binary, tmp_path / "hash", ns)
+    topics = [f"{ns}{t}" for t in SUITE] + [f"{ns}/ema/flap_cmd", f"{ns}/ema/load_cmd",
+                                            f"{ns}/ema_monitor/monitor_flags"]
+    deadline = time.monotonic() + 15.0
+    while True:
+        infos = {t: ros_node.get_subscriptions_info_by_topic(t) for t in topics}
+        if all(infos.values()):
+            break
+        assert time.monotonic() < deadline, f"recorder readers not in the graph: {infos}"
+        time.sleep(0.1)
+    wrong = [f"{t} [{i.topic_type}]: {i.topic_type_hash}"
+             for t, lst in infos.items() for i in lst
+             if str(i.topic_type_hash) != rosidl_type_hash(i.topic_type)]
+    assert not wrong, "\n".join(wrong)
+    rec.send_signal(signal.SIGINT)
+    assert rec.wait(10) == 0, rec.tail()
 
 
 def test_bad_output_and_unknown_topic_are_refused(processes, release_binary, tmp_path):
