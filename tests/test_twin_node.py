@@ -343,19 +343,7 @@ def test_hardover_at_start_matches_the_offline_transient(release_binary, process
     """`node.fault_at_start` arms the scenario's hardover at model time 0, so the
     node runs the very samples of `ema_twin transient` (harmonics start at t = 0
     with the fault in both)."""
-    # The live twin injects at whatever phase its Table 2 harmonics (and random
-    # part) have then, from a hold it has kept for a while: the offline twin gives
-    # the range of t_FD over settled holds (0.5 s) at random harmonic phases.
-    rng = random.Random(9)
-    offline_runs = [
-        offline_t_fd(release_binary, "initial.theta_o=0.14", "scenario.settle=0.5",
-                     "load.harmonic_phases=[" + ",".join(f"{rng.uniform(0.0, 2.0 * math.pi):.4f}"
-                                                          for _ in range(5)) + "]")
-        for _ in range(12)
-    ]
-    offline = offline_runs[0]
-    t_fd_range = (min(r["t_fd"] for r in offline_runs), max(r["t_fd"] for r in offline_runs))
-    assert len({r["first_monitor"] for r in offline_runs}) == 1, offline_runs
+    offline = offline_t_fd(release_binary, "initial.theta_o=0.14")
     ns = "/fault0"
     start_twin(processes, release_binary, "twin_fault0", "-p", "initial.theta_o:=0.14",
                "-p", "node.fault_at_start:=true", ns=ns)
