@@ -20,14 +20,15 @@
 //! | `persistence [s]`, `persistence_limit [s]` | the same as symptom time: `counter × Ts` |
 //!
 //! ```
-//! use ema_model::{mon::MonitorBank, ModelParams};
+//! use ema_model::{mon::{MonitorBank, MonitorId}, ModelParams};
 //! use ema_msgs::std_types::Header;
 //! use ema_ros::monitoring::{monitor_flags, FaultFlags, MonitorDiagnostics};
 //!
 //! let p = ModelParams::default();
 //! let bank = MonitorBank::new(&p);
 //! let flags = monitor_flags(Header::default(), "mon_lane", bank.states(), &FaultFlags::default());
-//! assert_eq!(flags.monitors.len(), 8); // the paper's six and the two of [A20]
+//! // The paper's six and the added monitors of the default set [A20].
+//! assert_eq!(flags.monitors.len(), MonitorId::ALL.len() + MonitorId::ADDED.len());
 //! let diag = MonitorDiagnostics::new("ema_twin", "ema_twin", p.sim.ts);
 //! let statuses = diag.statuses(bank.states(), bank.first_confirmed());
 //! assert_eq!(statuses[0].name, "ema_twin: over_speed");
@@ -324,10 +325,18 @@ mod tests {
         };
         bank.update(&stale, 100_000);
         let all = d.statuses(bank.states(), bank.first_confirmed());
-        assert_eq!(
-            all.iter().map(|s| s.level).collect::<Vec<_>>(),
-            [OK, ERROR, STALE, OK, OK, OK, OK, OK]
-        );
+        // One status per monitor of the default set, whatever its size.
+        let expected: Vec<_> = bank
+            .states()
+            .iter()
+            .map(|m| match m.id {
+                MonitorId::OverCurrent => ERROR,
+                MonitorId::CurrentsConsistency => STALE,
+                _ => OK,
+            })
+            .collect();
+        assert_eq!(expected.len(), bank.states().len());
+        assert_eq!(all.iter().map(|s| s.level).collect::<Vec<_>>(), expected);
         assert!(all[1].message.contains("first monitor"));
         assert_eq!(values(&all[1])["first"], "true");
         assert_eq!(values(&all[2])["value"], "NaN");
