@@ -67,6 +67,16 @@ fn finite(key: &str, v: f64) -> Result<(), ParamError> {
     }
 }
 
+/// A monitor filter's cut-off `fc` [Hz]: finite, > 0 and below the Nyquist
+/// frequency `1/(2 Ts)` of the sample time `ts` [s].
+fn cutoff_below_nyquist(key: &str, fc: f64, ts: f64) -> Result<(), ParamError> {
+    positive(key, fc)?;
+    if fc >= 0.5 / ts {
+        return Err(bad(key, fc, "must be below the Nyquist frequency 1/(2 Ts)"));
+    }
+    Ok(())
+}
+
 fn count(key: &str, v: u32) -> Result<(), ParamError> {
     if v >= 1 {
         Ok(())
@@ -266,14 +276,7 @@ impl ModelParams {
         let mo = &self.monitors;
         positive("monitors.osm_threshold", mo.osm_threshold)?;
         count("monitors.osm_count", mo.osm_count)?;
-        positive("monitors.osm_filter_hz", mo.osm_filter_hz)?;
-        if mo.osm_filter_hz >= 0.5 / s.ts {
-            return Err(bad(
-                "monitors.osm_filter_hz",
-                mo.osm_filter_hz,
-                "must be below the Nyquist frequency 1/(2 Ts)",
-            ));
-        }
+        cutoff_below_nyquist("monitors.osm_filter_hz", mo.osm_filter_hz, s.ts)?;
         positive("monitors.over_current_threshold", mo.over_current_threshold)?;
         count("monitors.over_current_count", mo.over_current_count)?;
         positive("monitors.currents_sum_threshold", mo.currents_sum_threshold)?;
@@ -286,14 +289,7 @@ impl ModelParams {
         count("monitors.temperature_count", mo.temperature_count)?;
         positive("monitors.runaway_speed", mo.runaway_speed)?;
         positive("monitors.runaway_deviation", mo.runaway_deviation)?;
-        positive("monitors.runaway_filter_hz", mo.runaway_filter_hz)?;
-        if mo.runaway_filter_hz >= 0.5 / s.ts {
-            return Err(bad(
-                "monitors.runaway_filter_hz",
-                mo.runaway_filter_hz,
-                "must be below the Nyquist frequency 1/(2 Ts)",
-            ));
-        }
+        cutoff_below_nyquist("monitors.runaway_filter_hz", mo.runaway_filter_hz, s.ts)?;
         count("monitors.runaway_count", mo.runaway_count)?;
         positive(
             "monitors.current_magnitude_threshold",
@@ -304,14 +300,7 @@ impl ModelParams {
             mo.current_magnitude_count,
         )?;
         positive("monitors.sustained_threshold", mo.sustained_threshold)?;
-        positive("monitors.sustained_filter_hz", mo.sustained_filter_hz)?;
-        if mo.sustained_filter_hz >= 0.5 / s.ts {
-            return Err(bad(
-                "monitors.sustained_filter_hz",
-                mo.sustained_filter_hz,
-                "must be below the Nyquist frequency 1/(2 Ts)",
-            ));
-        }
+        cutoff_below_nyquist("monitors.sustained_filter_hz", mo.sustained_filter_hz, s.ts)?;
         count("monitors.sustained_count", mo.sustained_count)?;
 
         let th = self.initial.theta_o;
