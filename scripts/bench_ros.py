@@ -163,6 +163,22 @@ class Reader:
         self.wait_set.wait(int(max(timeout, 0.0) * 1e9))
 
 
+def ros_session(domain_arg: int | None, node_name: str):
+    """The rclpy side of a script: claims ``domain_arg`` or a free ROS_DOMAIN_ID,
+    points this process's environment at it (Fast DDS, Jazzy) and opens an rclpy
+    context (no signal handlers: Ctrl-C stays a KeyboardInterrupt) and a node
+    ``node_name`` there. Returns ``(domain, lock, env, context, node)``; keep
+    ``lock`` alive while the domain is in use."""
+    domain, lock = (domain_arg, None) if domain_arg is not None else claim_domain()
+    env = dict(os.environ, ROS_DOMAIN_ID=str(domain), RMW_IMPLEMENTATION="rmw_fastrtps_cpp", ROS_DISTRO="jazzy")
+    os.environ.update(env)
+    import rclpy
+    from rclpy.signals import SignalHandlerOptions
+    context = rclpy.context.Context()
+    rclpy.init(context=context, domain_id=domain, signal_handler_options=SignalHandlerOptions.NO)
+    return domain, lock, env, context, rclpy.create_node(node_name, context=context)
+
+
 def qos(depth: int, best_effort: bool = False):
     from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
     return QoSProfile(depth=depth, history=HistoryPolicy.KEEP_LAST,
@@ -497,18 +513,8 @@ def main() -> int:
     for b in ("ema_twin",) + (("ema_monitor",) if a.with_monitor else ()):
         if not os.access(a.bin_dir / b, os.X_OK):
             ap.error(f"{a.bin_dir / b} missing: cargo build --release -p {b}")
-    if a.domain is None:
-        domain, _lock = claim_domain()
-    else:
-        domain, _lock = a.domain, None
-    env = dict(os.environ, ROS_DOMAIN_ID=str(domain), RMW_IMPLEMENTATION="rmw_fastrtps_cpp", ROS_DISTRO="jazzy")
-    os.environ.update(env)
-
+    domain, _lock, env, context, node = ros_session(a.domain, f"bench_ros_{os.getpid()}")
     import rclpy
-    from rclpy.signals import SignalHandlerOptions
-    context = rclpy.context.Context()
-    rclpy.init(context=context, domain_id=domain, signal_handler_options=SignalHandlerOptions.NO)
-    node = rclpy.create_node(f"bench_ros_{os.getpid()}", context=context)
     report: dict = {"domain": domain, "loadavg": list(os.getloadavg()), "cpus": os.cpu_count(),
                     "cpu_model": cpu_model(), "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
                     "command": " ".join([Path(sys.executable).name] + sys.argv)}

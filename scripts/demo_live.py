@@ -42,7 +42,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from bench_ros import RELEASE, ROOT, Node, Reader, claim_domain, ns_of, qos  # noqa: E402
+from bench_ros import RELEASE, ROOT, Node, Reader, ns_of, qos, ros_session  # noqa: E402
 
 NS = "/demo"
 SETTLED = 6e-3  # [rad]: |mean θo over SETTLE_WINDOW - command|: the Table 2 hold error is ~3.4 mrad
@@ -172,17 +172,10 @@ def main() -> int:
     if bag.exists():
         subprocess.run(["rm", "-rf", str(bag)], check=True)
     a.out.mkdir(parents=True, exist_ok=True)
-    domain, _lock = (a.domain, None) if a.domain is not None else claim_domain()
-    env = dict(os.environ, ROS_DOMAIN_ID=str(domain), RMW_IMPLEMENTATION="rmw_fastrtps_cpp", ROS_DISTRO="jazzy")
-    os.environ.update(env)
-
+    domain, _lock, env, context, node = ros_session(a.domain, f"ema_demo_{os.getpid()}")
     import rclpy
     from ema_msgs.srv import InjectFault
-    from rclpy.signals import SignalHandlerOptions
     from std_msgs.msg import Float64
-    context = rclpy.context.Context()
-    rclpy.init(context=context, domain_id=domain, signal_handler_options=SignalHandlerOptions.NO)
-    node = rclpy.create_node(f"ema_demo_{os.getpid()}", context=context)
     started: list[Node] = []
     ok = True
     try:

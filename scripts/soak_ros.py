@@ -50,7 +50,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from bench_ros import RELEASE, Node, Reader, claim_domain, qos, slope, twin_values  # noqa: E402
+from bench_ros import RELEASE, Node, Reader, qos, ros_session, slope, twin_values  # noqa: E402
 
 DELIVERY_TARGET = 99.99  # [%]
 DEPTH = 10000  # reader history: 10 s of a 1 kHz stream survives a stalled receiver
@@ -309,15 +309,8 @@ def main() -> int:
     for b in ("ema_twin", "ema_monitor"):
         if not os.access(a.bin_dir / b, os.X_OK):
             ap.error(f"{a.bin_dir / b} missing: cargo build --release -p {b}")
-    domain, _lock = (a.domain, None) if a.domain is not None else claim_domain()
-    env = dict(os.environ, ROS_DOMAIN_ID=str(domain), RMW_IMPLEMENTATION="rmw_fastrtps_cpp", ROS_DISTRO="jazzy")
-    os.environ.update(env)
-
+    domain, _lock, env, context, node = ros_session(a.domain, f"soak_ros_{os.getpid()}")
     import rclpy
-    from rclpy.signals import SignalHandlerOptions
-    context = rclpy.context.Context()
-    rclpy.init(context=context, domain_id=domain, signal_handler_options=SignalHandlerOptions.NO)
-    node = rclpy.create_node(f"soak_ros_{os.getpid()}", context=context)
     report: dict = {"domain": domain, "loadavg": list(os.getloadavg()), "cpus": os.cpu_count(),
                     "command": " ".join([Path(sys.executable).name] + sys.argv)}
     started: list[Node] = []
