@@ -35,7 +35,8 @@ TWIN_READY = r"ema_twin: ready as (\S+)"
 MONITORS = ["over_speed", "over_current", "currents_consistency", "mechanical_consistency",
             "position_deviation", "over_temperature",
             # added by the project's default set (docs/model.md §4, [A20])
-            "runaway", "current_magnitude", "sustained_deviation"]
+            "runaway", "current_magnitude", "sustained_deviation",
+            "d_axis_command"]
 TS = 1e-4                 # sim.ts [s]: the unit of the persistence counts
 PERIOD_NS = 5_000_000     # synthetic topics: 200 Hz of their own stamps
 PERIOD = PERIOD_NS * 1e-9

@@ -32,7 +32,8 @@ READY = r"ema_twin: ready as (\S+)"
 MONITORS = ["over_speed", "over_current", "currents_consistency", "mechanical_consistency",
             "position_deviation", "over_temperature",
             # added by the project's default set (docs/model.md §4, [A20])
-            "runaway", "current_magnitude", "sustained_deviation"]
+            "runaway", "current_magnitude", "sustained_deviation",
+            "d_axis_command"]
 TAU_G = 500.0
 THETA_RATE = 0.015  # control.theta_rate_max [rad/s]
 

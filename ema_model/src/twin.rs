@@ -3,15 +3,18 @@
 //! drive.
 //!
 //! Order within sample `k` (time `t_k = k Ts`): sample the sensors at the
-//! plant state → MON lane (a confirmation disables the inverter, switches the
-//! damper on and commands the brakes in this same sample) → COM lane →
-//! hardover substitution → inverter (limit, rotation by the angle error
-//! `θe,COM − θe`) → plant over `[t_k, t_k+1)` with the voltages held.
+//! plant state → COM lane → hardover substitution (the transmitted command)
+//! → MON lane, on the sensors and the transmitted command (a confirmation
+//! disables the inverter, switches the damper on and commands the brakes in
+//! this same sample) → inverter (limit, rotation by the angle error
+//! `θe,COM − θe`) → plant over `[t_k, t_k+1)` with the voltages held. The
+//! COM lane does not depend on the MON lane's verdict, so the two lanes'
+//! order within the sample changes nothing but what the MON lane can see.
 
 use crate::com::{voltage_limit, ComLane, ComOutput};
 use crate::equilibrium::{static_equilibrium, Equilibrium};
 use crate::fault::{FaultError, Hardover, HardoverRequest};
-use crate::mon::{MonLane, MonitorBank, MonitorId, Reaction};
+use crate::mon::{InverterCommand, MonLane, MonitorBank, MonitorId, Reaction};
 use crate::params::{ModelParams, ParamError};
 use crate::plant::{drivetrain, InverterMode, Plant, PlantInput, PlantState};
 use crate::sensors::{SensorReadings, SensorSuite};
@@ -324,19 +327,24 @@ impl Twin {
         let z_com = z_e.rotated(self.nd * (s.theta_m_com - x.theta_m));
         let z_mon = z_e.rotated(self.nd * (s.theta_m_mon - x.theta_m));
 
-        if let Some(first) = self.mon.step(self.cmd, &s, z_mon) {
-            if !self.reaction.detected() && !self.reaction_inhibited {
-                let delay = self.p.brakes.engage_delay;
-                self.reaction.detect(k, t, delay, first);
-                self.plant.command_brakes(delay);
-            }
-        }
         let com = self.com.step(self.cmd, &s, z_com);
         let hardover = self.fault.filter(|f| k >= f.k_fi);
         let (vd_c, vq_c) = match hardover {
             Some(f) => (f.hardover.vd, f.hardover.vq),
             None => (com.vd_c, com.vq_c),
         };
+        let transmitted = InverterCommand {
+            vd: vd_c,
+            vq: vq_c,
+            enabled: !self.reaction.detected(),
+        };
+        if let Some(first) = self.mon.step(self.cmd, &s, z_mon, transmitted) {
+            if !self.reaction.detected() && !self.reaction_inhibited {
+                let delay = self.p.brakes.engage_delay;
+                self.reaction.detect(k, t, delay, first);
+                self.plant.command_brakes(delay);
+            }
+        }
         let detected = self.reaction.detected();
         let mode = if !detected {
             InverterMode::Enabled

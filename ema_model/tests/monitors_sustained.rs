@@ -101,9 +101,12 @@ fn quiet_in_loaded_holds_and_after_load_steps_over_seeds() {
 
 /// A held voltage near the holding voltage: the output drifts slowly away
 /// and settles off the demand, below the runaway speed and the
-/// current-magnitude threshold.
+/// current-magnitude threshold. The d-axis command monitor `[A24]`, which
+/// catches these within milliseconds (`monitors_d_axis.rs`), is put out of
+/// reach: this is the test of `[A23]` as the last line behind it.
 fn slow_drift(seed: u64, vq: f64, vd: f64) -> ModelParams {
     let mut p = nominal(seed, 0.9);
+    p.monitors.d_command_threshold = 1e9;
     p.scenario.hardover = HardoverMode::Given;
     p.scenario.vq_f = vq;
     p.scenario.vd_f = vd;

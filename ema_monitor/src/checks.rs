@@ -9,6 +9,7 @@
 //! | `joint_states` (`<prefix>ema_motor`, `<prefix>ema_output`) | `ωo = ωm / τg` (motor velocity), `δ = θm / τg − θo` | over_speed, mechanical_consistency |
 //! | `joint_states` + `ema/flap_cmd` | `θdem − θo`, `θdem` = the command through the same saturation and rate limit as the MON lane | position_deviation |
 //! | `ema/currents` | `iq` (as the drive reports it), `ia + ib + ic`, `|i_αβ|` of `ia, ib, ic` | over_current, currents_consistency, current_magnitude |
+//! | `ema/currents` | `id` (as the drive reports it), `vd`, `vq`, `inverter_enabled`: the d-axis law's residual | d_axis_command |
 //! | `joint_states` + `ema/flap_cmd` | `sign(θo − θdem)·ωo` | runaway |
 //! | `joint_states` + `ema/flap_cmd` | `|LP(θdem − θo)|` | sustained_deviation |
 //! | `ema/stator_temperature` | `T` [°C] | over_temperature |
@@ -41,7 +42,9 @@ use std::time::{Duration, Instant};
 
 use ema_model::com::shaping::CommandShaper;
 use ema_model::command::accept_flap_cmd;
-use ema_model::mon::{MonSignals, MonitorBank, MonitorId, MonitorInputs, MonitorStates};
+use ema_model::mon::{
+    DCommand, InverterCommand, MonSignals, MonitorBank, MonitorId, MonitorInputs, MonitorStates,
+};
 use ema_model::{InputError, ModelParams};
 use ema_msgs::msg::MotorCurrents;
 use ema_msgs::std_types::{JointState, Temperature, Time};
@@ -110,6 +113,7 @@ struct Joints {
 #[derive(Debug, Clone, Copy, Default)]
 struct Currents {
     iq: Option<f64>,
+    d_command: Option<DCommand>,
     i_abc: Option<[f64; 3]>,
     inverter_enabled: bool,
     damper_active: bool,
@@ -258,12 +262,23 @@ impl Checks {
         let step = self.gather(stamp_ns(&m.header.stamp), now);
         self.currents = Currents {
             iq: finite(m.iq),
+            d_command: Some(DCommand {
+                id: m.id,
+                v: InverterCommand {
+                    vd: m.vd,
+                    vq: m.vq,
+                    enabled: m.inverter_enabled,
+                },
+            })
+            .filter(|c| c.id.is_finite() && c.v.vd.is_finite() && c.v.vq.is_finite()),
             i_abc: (m.ia.is_finite() && m.ib.is_finite() && m.ic.is_finite())
                 .then_some([m.ia, m.ib, m.ic]),
             inverter_enabled: m.inverter_enabled,
             damper_active: m.damper_active,
         };
-        let bad = self.currents.iq.is_none() || self.currents.i_abc.is_none();
+        let bad = self.currents.iq.is_none()
+            || self.currents.d_command.is_none()
+            || self.currents.i_abc.is_none();
         self.note(Input::Currents, now, Some(stamp_ns(&m.header.stamp)), bad);
         step
     }
@@ -399,6 +414,7 @@ impl Checks {
             theta_o: joints.theta_o,
             i_abc: currents.i_abc,
             iq: currents.iq,
+            d_command: currents.d_command,
             temperature,
             theta_dem,
         }

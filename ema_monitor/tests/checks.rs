@@ -251,15 +251,69 @@ fn a_gap_in_the_inputs_is_not_symptom_time() {
 /// The twin's MON lane and the node's checks on the twin's 1 kHz topics,
 /// through the §7.3 hardover: same first monitor, and t_FD within one
 /// publish period plus that monitor's persistence.
+/// `ema/currents` as the twin's node fills it from a sample (the COM
+/// lane's `id`, `iq`; the applied `vd`, `vq`; the inverter state).
+fn currents_of(ns: i64, s: &ema_model::Sample) -> MotorCurrents {
+    MotorCurrents {
+        id: s.com.id,
+        vd: s.vd,
+        vq: s.vq,
+        inverter_enabled: s.inverter_enabled,
+        damper_active: s.damper_active,
+        ..currents(ns, s.com.iq, s.sensors.i_abc)
+    }
+}
+
+/// The node's checks fed, at 1 kHz, the topics a twin publishes for each of
+/// its samples, as the twin's node publishes them.
+struct Mirror {
+    checks: Checks,
+    start: Instant,
+    ts_ns: i64,
+    every: u64,
+}
+
+impl Mirror {
+    fn new(p: &ModelParams) -> Mirror {
+        let ts_ns = (p.sim.ts * 1e9).round() as i64;
+        Mirror {
+            checks: Checks::new(p, &NodeParams::default()),
+            start: Instant::now(),
+            ts_ns,
+            every: (PERIOD_NS / ts_ns) as u64,
+        }
+    }
+
+    /// Feeds sample `s` if it is a publishing sample; returns what the
+    /// node confirmed.
+    fn feed(&mut self, s: &ema_model::Sample) -> Option<ema_monitor::checks::Detection> {
+        if !s.k.is_multiple_of(self.every) {
+            return None;
+        }
+        let ns = s.k as i64 * self.ts_ns;
+        let now = self.start + Duration::from_nanos(ns as u64);
+        let m = &s.sensors;
+        if s.k == 0 {
+            self.checks.on_flap_cmd(s.cmd, now).unwrap();
+        }
+        let js = joints(ns, m.theta_m_com, m.omega_m_com, m.theta_o_com);
+        // The twin's order; each period's update completes with the next.
+        let d = [
+            self.checks.on_joint_states(&js, now),
+            self.checks.on_currents(&currents_of(ns, s), now),
+            self.checks
+                .on_temperature(&temperature(ns, m.temp_com), now),
+        ];
+        d.into_iter().flatten().find_map(|step| step.confirmed)
+    }
+}
+
 #[test]
 fn hardover_agrees_with_the_twins_mon_lane() {
     let mut p = ModelParams::default();
     p.initial.theta_o = 0.14;
     let mut twin = Twin::new(p.clone()).unwrap();
-    let mut checks = Checks::new(&p, &NodeParams::default());
-    let start = Instant::now();
-    let ts_ns = (p.sim.ts * 1e9).round() as i64;
-    let every = (PERIOD_NS / ts_ns) as u64;
+    let mut node = Mirror::new(&p);
     // Settle 0.2 s, then the worst-case hardover.
     let mut ours = None;
     let mut twin_fd = None;
@@ -283,23 +337,9 @@ fn hardover_agrees_with_the_twins_mon_lane() {
                 .t_fd
                 .map(|t| (t, twin.reaction().first.unwrap()));
         }
-        if s.k.is_multiple_of(every) {
-            let ns = s.k as i64 * ts_ns;
-            let now = start + Duration::from_nanos(ns as u64);
-            let m = &s.sensors;
-            if s.k == 0 {
-                checks.on_flap_cmd(s.cmd, now).unwrap();
-            }
-            let js = joints(ns, m.theta_m_com, m.omega_m_com, m.theta_o_com);
-            // The twin's order; each period's update completes with the next.
-            let d = [
-                checks.on_joint_states(&js, now),
-                checks.on_currents(&currents(ns, s.com.iq, m.i_abc), now),
-                checks.on_temperature(&temperature(ns, m.temp_com), now),
-            ];
-            if ours.is_none() {
-                ours = d.into_iter().flatten().find_map(|step| step.confirmed);
-            }
+        let d = node.feed(&s);
+        if ours.is_none() {
+            ours = d;
         }
         assert!(
             s.t < 2.0,
@@ -319,4 +359,58 @@ fn hardover_agrees_with_the_twins_mon_lane() {
         (t_node - t_fd).abs() <= PERIOD_NS as f64 * 1e-9 + persistence,
         "node {t_node} s vs twin {t_fd} s"
     );
+}
+
+/// A nominal loaded hold with Table 1 sensors, the random load part and a
+/// +100 N·m load step (whose speed-loop ringing drives both voltages to
+/// the limit): the twin's MON lane confirms nothing, and the node's d-axis
+/// command residual `[A24]` (its 1 kHz trapezoid of the 10 kHz law, on the
+/// applied voltages) stays below half its threshold and never confirms.
+///
+/// (The node's `over_current`, fed the COM lane's `iq` once per ms, does
+/// confirm on most of these steps while the twin's 10 kHz counter peaks at
+/// about half its limit: a limit of the 1 kHz topics, docs/analyses.md.)
+#[test]
+fn a_load_step_keeps_the_d_axis_residual_low_in_the_node_as_in_the_twin() {
+    for seed in 1u64..=4 {
+        let mut p = ModelParams::default();
+        p.initial.theta_o = 0.14;
+        p.sim.seed = seed;
+        p.sensors.profile = ema_model::params::SensorProfile::Table1;
+        p.load.random_enabled = true;
+        let mut twin = Twin::new(p.clone()).unwrap();
+        let mut node = Mirror::new(&p);
+        let mut peak: f64 = 0.0;
+        while twin.time() < 1.5 {
+            if (twin.time() - 0.5).abs() < 0.5 * p.sim.ts {
+                twin.set_load_extra(100.0).unwrap();
+            }
+            let s = *twin.step();
+            node.feed(&s);
+            let st = node
+                .checks
+                .states()
+                .iter()
+                .find(|m| m.id == MonitorId::DAxisCommand)
+                .copied()
+                .expect("in the default set");
+            assert!(
+                !st.confirmed,
+                "seed {seed}: the node confirmed [A24] at {} s",
+                s.t
+            );
+            if !st.stale {
+                peak = peak.max(st.value);
+            }
+        }
+        assert!(
+            twin.monitors().confirmed_names().is_empty(),
+            "seed {seed}: the twin confirmed {:?}",
+            twin.monitors().confirmed_names()
+        );
+        assert!(
+            peak > 0.0 && peak < 0.5 * p.monitors.d_command_threshold,
+            "seed {seed}: node residual peak {peak} V"
+        );
+    }
 }

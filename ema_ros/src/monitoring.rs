@@ -273,6 +273,14 @@ mod tests {
             pos_error: Some(0.0),
             temperature: Some(20.0),
             i_mag: Some(1.0),
+            d_command: Some(ema_model::mon::DCommand {
+                id: 0.0,
+                v: ema_model::mon::InverterCommand {
+                    vd: 0.0,
+                    vq: 1.5,
+                    enabled: true,
+                },
+            }),
         }
     }
 

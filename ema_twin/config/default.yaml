@@ -112,6 +112,10 @@ ema_twin:
       sustained_threshold: 0.007  # [rad] on the low-passed position error [A23]
       sustained_filter_hz: 2.0    # [Hz] low-pass on the position error [A23]
       sustained_count: 2000       # [A23]
+      d_command_threshold: 5.0    # [V] on the d-axis law residual |z| [A24]
+      d_command_tau: 0.005        # [s] accumulation time of the residual [A24]
+      d_command_limit_margin: 1.0 # [V] within this of the voltage limit = saturated [A24]
+      d_command_count: 20         # [A24]
     initial:
       theta_o: 0.0          # start (static equilibrium) and first command [rad]
     scenario:               # section 7.3 failure transient

@@ -69,9 +69,11 @@ pub struct TransientArgs {
     pub fault_random: Option<u64>,
     /// Monitor set: none (the paper's literal six), default (the project's
     /// set [A20]), a cut-off in Hz (the six, OSM low-passed), default:W
-    /// (the default set with the runaway speed W rad/s) or sustained:E (the
-    /// default set with the sustained-deviation threshold E rad [A23]).
-    #[arg(long, value_name = "none|default|HZ|default:W|sustained:E")]
+    /// (the default set with the runaway speed W rad/s), sustained:E (the
+    /// default set with the sustained-deviation threshold E rad [A23]) or
+    /// dcommand:V (the default set with the d-axis command threshold V volts
+    /// [A24]).
+    #[arg(long, value_name = "none|default|HZ|default:W|sustained:E|dcommand:V")]
     pub osm_filter: Option<String>,
     /// Simulated time after the fault [s].
     #[arg(long, value_name = "S")]

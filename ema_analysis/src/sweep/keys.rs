@@ -177,8 +177,10 @@ pub fn apply(p: &ModelParams, key: &ParamKey, value: &str) -> Result<ModelParams
 
 /// `none` (the literal OSM), `default` (low-pass at the built-in default
 /// cut-off), a cut-off in Hz (finite, > 0), `default:W` (the default set
-/// with the runaway speed `ω_r = W` rad/s) or `sustained:E` (the default set
-/// with the sustained-deviation threshold `e_s = E` rad `[A23]`).
+/// with the runaway speed `ω_r = W` rad/s), `sustained:E` (the default set
+/// with the sustained-deviation threshold `e_s = E` rad `[A23]`) or
+/// `dcommand:V` (the default set with the d-axis command threshold `V_d = V`
+/// volts `[A24]`).
 pub fn apply_osm_filter(p: &ModelParams, value: &str) -> Result<ModelParams, KeyError> {
     const KEY: &str = "monitors.osm_filter";
     let mut q = p.clone();
@@ -188,7 +190,7 @@ pub fn apply_osm_filter(p: &ModelParams, value: &str) -> Result<ModelParams, Key
             bad(
                 KEY,
                 value,
-                "expected none, default, a cut-off in Hz, default:W (W in rad/s) or sustained:E (E in rad)",
+                "expected none, default, a cut-off in Hz, default:W (W in rad/s), sustained:E (E in rad) or dcommand:V (V in volts)",
             )
         })?;
         if !(f.is_finite() && f > 0.0) {
@@ -210,6 +212,12 @@ pub fn apply_osm_filter(p: &ModelParams, value: &str) -> Result<ModelParams, Key
             q.monitors.osm_filter = OsmFilter::Extended;
             q.monitors.osm_filter_hz = d.osm_filter_hz;
             q.monitors.runaway_speed = positive(&v["default:".len()..], "runaway speed")?;
+        }
+        v if v.starts_with("dcommand:") => {
+            q.monitors.osm_filter = OsmFilter::Extended;
+            q.monitors.osm_filter_hz = d.osm_filter_hz;
+            q.monitors.d_command_threshold =
+                positive(&v["dcommand:".len()..], "d-axis command threshold")?;
         }
         v if v.starts_with("sustained:") => {
             q.monitors.osm_filter = OsmFilter::Extended;

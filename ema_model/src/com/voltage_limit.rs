@@ -3,13 +3,19 @@
 
 use crate::params::VoltageLimit;
 
+/// The vector limit `|v| ≤ Vdc/√3` [V] of `VoltageLimit::Vector`.
+#[inline]
+pub fn vector_max(v_dc: f64) -> f64 {
+    v_dc / 3f64.sqrt()
+}
+
 /// Limits `(vd, vq)` [V].
 #[inline]
 pub fn limit(kind: VoltageLimit, v_dc: f64, vd: f64, vq: f64) -> (f64, f64) {
     match kind {
         VoltageLimit::PerAxis => (vd.clamp(-v_dc, v_dc), vq.clamp(-v_dc, v_dc)),
         VoltageLimit::Vector => {
-            let vmax = v_dc / 3f64.sqrt();
+            let vmax = vector_max(v_dc);
             let m = (vd * vd + vq * vq).sqrt();
             if m > vmax {
                 let k = vmax / m;

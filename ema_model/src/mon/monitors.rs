@@ -1,16 +1,18 @@
 //! The MON-lane health monitors (§6): symptom predicates with persistence,
 //! shared by the twin's MON lane and the `ema_monitor` node. The bank holds
 //! the paper's six ([`MonitorId::ALL`]) and, with `osm_filter: extended`,
-//! the added monitors of `[A20]` ([`MonitorId::ADDED`]: `[A21]`–`[A23]`)
+//! the added monitors of `[A20]` ([`MonitorId::ADDED`]: `[A21]`–`[A24]`)
 //! after them.
 
 use std::ops::Deref;
 
+use super::d_axis_command::{DAxisReplica, DCommand};
 use super::persistence::Persistence;
 use super::runaway::speed_away;
 use super::sustained_deviation::SustainedDeviation;
+use crate::com::voltage_limit::vector_max;
 use crate::filters::Lowpass1;
-use crate::params::ModelParams;
+use crate::params::{ModelParams, VoltageLimit};
 
 /// The monitors, in the order of `ema_msgs/MonitorFlags.monitors`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -33,17 +35,21 @@ pub enum MonitorId {
     CurrentMagnitude,
     /// `[A23]` `|LP_fs(θdem − θo,MON)| > e_s`.
     SustainedDeviation,
+    /// `[A24]` `|z|`, the MON replica of the d-axis current law against
+    /// the transmitted `vd_c`.
+    DAxisCommand,
 }
 
 /// Most monitors a bank holds.
-pub const MAX_MONITORS: usize = 9;
+pub const MAX_MONITORS: usize = 10;
 
 impl MonitorId {
     /// The added monitors of `[A20]`, in message order after the six.
-    pub const ADDED: [MonitorId; 3] = [
+    pub const ADDED: [MonitorId; 4] = [
         MonitorId::Runaway,
         MonitorId::CurrentMagnitude,
         MonitorId::SustainedDeviation,
+        MonitorId::DAxisCommand,
     ];
 
     /// The paper's six, in message order.
@@ -68,6 +74,7 @@ impl MonitorId {
             MonitorId::Runaway => "runaway",
             MonitorId::CurrentMagnitude => "current_magnitude",
             MonitorId::SustainedDeviation => "sustained_deviation",
+            MonitorId::DAxisCommand => "d_axis_command",
         }
     }
 
@@ -86,6 +93,7 @@ impl MonitorId {
             MonitorId::OverCurrent
             | MonitorId::CurrentsConsistency
             | MonitorId::CurrentMagnitude => "A",
+            MonitorId::DAxisCommand => "V",
             MonitorId::MechanicalConsistency
             | MonitorId::PositionDeviation
             | MonitorId::SustainedDeviation => "rad",
@@ -102,6 +110,9 @@ pub struct MonitorInputs {
     pub omega_o: Option<f64>,
     /// Quadrature current `iq,MON` [A].
     pub iq: Option<f64>,
+    /// The transmitted d-axis command and the `id,MON` it answered
+    /// (`[A24]`).
+    pub d_command: Option<DCommand>,
     /// Phase-current sum `ia + ib + ic` [A].
     pub i_sum: Option<f64>,
     /// Deformation `θm,MON/τg − θo,MON` [rad].
@@ -159,6 +170,7 @@ pub struct MonitorBank {
     runaway_filter: Lowpass1,
     eps_r: f64,
     sustained: SustainedDeviation,
+    d_axis: DAxisReplica,
     first: Option<MonitorId>,
 }
 
@@ -201,6 +213,7 @@ impl MonitorBank {
                     (m.current_magnitude_threshold, m.current_magnitude_count)
                 }
                 MonitorId::SustainedDeviation => (m.sustained_threshold, m.sustained_count),
+                MonitorId::DAxisCommand => (m.d_command_threshold, m.d_command_count),
             };
             persist[k] = Persistence::new(m.persistence, count, ts_ns);
             states.states[k] = MonitorState {
@@ -221,6 +234,17 @@ impl MonitorBank {
             runaway_filter: Lowpass1::new(m.runaway_filter_hz, p.sim.ts),
             eps_r: m.runaway_deviation,
             sustained: SustainedDeviation::new(m.sustained_filter_hz, p.sim.ts),
+            d_axis: DAxisReplica::new(
+                p.control.current.kp,
+                p.control.current.ki,
+                p.control.current.limit,
+                match p.inverter.voltage_limit {
+                    VoltageLimit::Vector => vector_max(p.inverter.v_dc),
+                    VoltageLimit::PerAxis => f64::INFINITY,
+                },
+                m.d_command_limit_margin,
+                m.d_command_tau,
+            ),
             first: None,
         }
     }
@@ -250,6 +274,11 @@ impl MonitorBank {
         } else {
             None
         };
+        let d_command = if added {
+            x.d_command.map(|c| self.d_axis.step(c, dt))
+        } else {
+            None
+        };
         let mut newly_first = None;
         let n = self.states.len;
         for (st, pe) in self.states.states[..n]
@@ -268,6 +297,7 @@ impl MonitorBank {
                     .map(|(w, e)| speed_away(w, e, eps_r)),
                 MonitorId::CurrentMagnitude => x.i_mag,
                 MonitorId::SustainedDeviation => sustained,
+                MonitorId::DAxisCommand => d_command,
             };
             match v.filter(|v| v.is_finite()) {
                 Some(v) => {
@@ -344,5 +374,6 @@ impl MonitorBank {
         }
         self.runaway_filter.y = 0.0;
         self.sustained.reset();
+        self.d_axis.reset();
     }
 }

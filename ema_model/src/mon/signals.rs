@@ -9,8 +9,12 @@
 //! | position error | `θdem − θo,MON` | rad |
 //! | phase-current sum | `ia + ib + ic` | A |
 //! | current magnitude | `|i_αβ|` ([`current_magnitude`]) | A |
+//! | d-axis command | the transmitted `vd_c` with `id,MON` (Park with the MON angle) ([`DAxisReplica`](super::d_axis_command::DAxisReplica)) | V, A |
 
 use super::current_magnitude::current_magnitude;
+use super::d_axis_command::DCommand;
+#[cfg(test)]
+use super::d_axis_command::InverterCommand;
 use super::monitors::MonitorInputs;
 
 /// What a MON lane reads at one sample. `None` = missing, late or
@@ -27,6 +31,9 @@ pub struct MonSignals {
     pub i_abc: Option<[f64; 3]>,
     /// Quadrature current `iq,MON` [A].
     pub iq: Option<f64>,
+    /// The d-axis command the COM lane transmitted at this sample and the
+    /// `id,MON` it answered (`[A24]`).
+    pub d_command: Option<DCommand>,
     /// Stator temperature `T_MON` [°C].
     pub temperature: Option<f64>,
     /// Shaped position demand `θdem` [rad] (the MON lane's own shaper).
@@ -46,6 +53,9 @@ impl MonSignals {
         MonitorInputs {
             omega_o: finite(self.omega_m).map(|w| w * inv_tau),
             iq: finite(self.iq),
+            d_command: self
+                .d_command
+                .filter(|c| c.id.is_finite() && c.v.vd.is_finite() && c.v.vq.is_finite()),
             i_sum: i_abc.map(|i| i[0] + i[1] + i[2]),
             delta: finite(self.theta_m)
                 .zip(theta_o)
@@ -69,6 +79,14 @@ mod tests {
             theta_o: None,
             i_abc: Some([1.0, f64::NAN, 0.0]),
             iq: Some(0.5),
+            d_command: Some(DCommand {
+                id: f64::INFINITY,
+                v: InverterCommand {
+                    vd: 0.0,
+                    vq: 0.0,
+                    enabled: true,
+                },
+            }),
             temperature: Some(30.0),
             theta_dem: Some(0.1),
         };
@@ -79,6 +97,7 @@ mod tests {
         assert_eq!(x.i_sum, None);
         assert_eq!(x.i_mag, None);
         assert_eq!(x.iq, Some(0.5));
+        assert_eq!(x.d_command, None);
         assert_eq!(x.temperature, Some(30.0));
     }
 }

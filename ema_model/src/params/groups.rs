@@ -504,13 +504,14 @@ pub enum OsmFilter {
     Lowpass,
     /// The project's default set `[A20]`: the six monitors with the OSM
     /// low-passed as in `lowpass`, plus the added monitors `runaway`
-    /// `[A21]`, `current_magnitude` `[A22]` and `sustained_deviation`
-    /// `[A23]` (docs/model.md §4, default monitor set).
+    /// `[A21]`, `current_magnitude` `[A22]`, `sustained_deviation`
+    /// `[A23]` and `d_axis_command` `[A24]` (docs/model.md §4, default
+    /// monitor set).
     Extended,
 }
 
 impl OsmFilter {
-    /// Whether the added monitors `[A21]`–`[A23]` are in the set (only
+    /// Whether the added monitors `[A21]`–`[A24]` are in the set (only
     /// with `extended`; `none` is the paper's literal six).
     pub fn added_monitors(self) -> bool {
         self == OsmFilter::Extended
@@ -535,7 +536,7 @@ pub struct MonitorParams {
     /// OSM speed filter `[A17]` and monitor set `[A20]`: `none` (the
     /// paper's literal six monitors), `lowpass` (the six, OSM low-passed at
     /// `osm_filter_hz`), `extended` (`lowpass` plus the added monitors
-    /// `[A21]`, `[A22]`). Default `extended`.
+    /// `[A21]`–`[A24]`). Default `extended`.
     pub osm_filter: OsmFilter,
     /// OSM low-pass cut-off `f_osm` `[A17]` [Hz]. Default 0.3: the highest
     /// cut-off tried (3, 2, 1, 0.5, 0.3 Hz) with no confirmed monitor over a
@@ -608,6 +609,33 @@ pub struct MonitorParams {
     /// longer than the part of a load-step transient above `e_s` (1000
     /// counts at 8 mrad false-alarm in a Table 1 hold).
     pub sustained_count: u32,
+    /// d-axis command monitor `[A24]` (with `osm_filter: extended`):
+    /// threshold `V_d` on `|z|`, the residual of the MON-lane replica of the
+    /// d-axis current law against the transmitted `vd_c` [V]. Default 5:
+    /// the largest `|z|` in nominal operation (Table 1 sensors, Table 2
+    /// holds, 100 N·m load steps, stroke moves; twin and `ema_monitor`
+    /// node) stays below 1.7 V, so the threshold keeps a margin of about
+    /// 3 (docs/analyses.md, "The d-axis command monitor [A24]").
+    pub d_command_threshold: f64,
+    /// d-axis command monitor `[A24]`: accumulation time `τ_d` of the
+    /// residual [s]. Default 0.005: a hardover's residual grows by
+    /// `Ki Ts id` each sample and reaches `V_d` within a few ms, while the
+    /// zero-mean quantisation and noise part of `r` does not build up over
+    /// 50 samples; a longer `τ_d` also accumulates the slow COM/MON sensor
+    /// offsets.
+    pub d_command_tau: f64,
+    /// d-axis command monitor `[A24]`: a command within this margin of the
+    /// voltage limit counts as saturated (the law says nothing there) [V].
+    /// Default 1: the `ema_monitor` node sees the applied voltages, the
+    /// command rotated by the COM lane's angle error (≲ 0.01 rad electrical
+    /// with Table 1 sensors, i.e. ≲ 0.3 V at 28 V).
+    pub d_command_limit_margin: f64,
+    /// d-axis command counter `[A24]` [samples]. Default 20 (2 ms at
+    /// 10 kHz): the residual is already an accumulation over `τ_d`, so the
+    /// counter only has to reject single-sample spikes (a freeplay contact,
+    /// a sensor quantum), and 2 ms keeps the detection within the
+    /// §7.3 budget.
+    pub d_command_count: u32,
 }
 
 impl Default for MonitorParams {
@@ -637,6 +665,10 @@ impl Default for MonitorParams {
             sustained_threshold: 0.007,
             sustained_filter_hz: 2.0,
             sustained_count: 2000,
+            d_command_threshold: 5.0,
+            d_command_tau: 0.005,
+            d_command_limit_margin: 1.0,
+            d_command_count: 20,
         }
     }
 }

@@ -302,6 +302,10 @@ impl ModelParams {
         positive("monitors.sustained_threshold", mo.sustained_threshold)?;
         cutoff_below_nyquist("monitors.sustained_filter_hz", mo.sustained_filter_hz, s.ts)?;
         count("monitors.sustained_count", mo.sustained_count)?;
+        positive("monitors.d_command_threshold", mo.d_command_threshold)?;
+        positive("monitors.d_command_tau", mo.d_command_tau)?;
+        positive("monitors.d_command_limit_margin", mo.d_command_limit_margin)?;
+        count("monitors.d_command_count", mo.d_command_count)?;
 
         let th = self.initial.theta_o;
         if !(th.is_finite() && th.abs() <= d.theta_stop) {

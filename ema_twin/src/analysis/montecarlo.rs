@@ -61,7 +61,9 @@ pub struct Args {
     /// Monitor-set variants compared (none = the paper's six, default = the
     /// project's set, a cut-off in Hz = the six with the OSM low-passed,
     /// default:W = the default set with runaway speed W rad/s, sustained:E =
-    /// the default set with sustained-deviation threshold E rad [A23]).
+    /// the default set with sustained-deviation threshold E rad [A23],
+    /// dcommand:V = the default set with d-axis command threshold V volts
+    /// [A24]).
     #[arg(long, value_name = "V1,V2", default_value = "none,default")]
     pub osm_variants: String,
     /// Histogram bins.

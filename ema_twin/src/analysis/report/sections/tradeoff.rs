@@ -1,6 +1,7 @@
 //! Report section: the monitor trade-off `[A20]` — the paper's literal set,
 //! the 0.3 Hz low-pass OSM, the project's default set and a sweep of its
-//! main knob (the runaway speed `ω_r` of `[A21]`), on one paired campaign.
+//! main knob (the threshold `V_d` of the d-axis command monitor `[A24]`,
+//! the monitor that confirms first), on one paired campaign.
 
 use super::cmd_block;
 use crate::analysis::report::{num, text, Ctx};
@@ -9,13 +10,14 @@ use serde_json::Value;
 use std::fmt::Write as _;
 use std::path::Path;
 
-/// The runaway speeds `ω_r` [rad/s] of the knob sweep (`default:W`).
-pub const KNOB: [f64; 5] = [0.015, 0.02, 0.03, 0.05, 0.1];
+/// The d-axis command thresholds `V_d` [V] of the knob sweep
+/// (`dcommand:V`; the default is 5 V).
+pub const KNOB: [f64; 6] = [1.0, 2.0, 3.0, 5.0, 8.0, 12.0];
 
 /// The variants of the trade-off campaign, as `--osm-variants` takes them.
 pub fn variants() -> String {
     let mut v = vec!["none".to_string(), "0.3".into(), "default".into()];
-    v.extend(KNOB.iter().map(|w| format!("default:{w}")));
+    v.extend(KNOB.iter().map(|w| format!("dcommand:{w}")));
     v.join(",")
 }
 
@@ -58,8 +60,8 @@ pub fn tradeoff(ctx: &mut Ctx) {
         "Settled-hold starts (`--settle`, default 1 s), every variant on the same draws. \
          `none`: the paper's six monitors as specified; `0.3`: the six with the OSM low-passed \
          at 0.3 Hz `[A17]`; `default`: the project's set (the six, the 0.3 Hz OSM, `runaway` \
-         `[A21]` at ω_r = 0.1 rad/s, `current_magnitude` `[A22]`); `default:W`: the same with \
-         ω_r = W rad/s.\n\n\
+         `[A21]`, `current_magnitude` `[A22]`, `sustained_deviation` `[A23]`, `d_axis_command` \
+         `[A24]` at V_d = 5 V); `dcommand:V`: the same with V_d = V volts.\n\n\
          | variant | false alarms / holds | t_FD p50 / p95 [ms] | dev max p95 [mrad] | missed | hazardous misses | first monitor |\n|---|---|---|---|---|---|---|\n",
     );
     for s in &summary {
@@ -90,12 +92,14 @@ pub fn tradeoff(ctx: &mut Ctx) {
         }
     }
     t.push_str(
-        "Lowering ω_r detects the slow runaways earlier until the runaway monitor starts to \
-         confirm on the nominal motion (false alarms); raising it leaves the fast runaways to \
-         the slower monitors. The slowest hardovers (a held voltage close to the holding \
-         voltage) move the output only as fast as the voltage error divided by the back-EMF \
-         constant allows; they are caught by `position_deviation` or not at all within 1 s, \
-         and they are hazardous only when they drift past 10 mrad (docs/model.md §4, default monitor set).\n\n",
+        "A held command stops answering the d-axis current error, so the residual `|z|` of \
+         `[A24]` grows by about Ki·Ts·|id| per sample from the fault on: lowering V_d confirms \
+         sooner until the nominal residual (the COM/MON angle difference, the load-step \
+         ringing: below 1.7 V, docs/model.md §4) reaches it; raising it waits for more current, \
+         and past a few tens of volts leaves the slow hardovers to `runaway`, \
+         `sustained_deviation` and `position_deviation`, the set without the cross-check \
+         (docs/analyses.md, default monitor set). The Monte Carlo holds carry no load step; \
+         the load-step margin is tested in `ema_model/tests/monitors_d_axis.rs`.\n\n",
     );
     ctx.push(&t);
 }
@@ -105,12 +109,12 @@ fn knob_plot(path: &Path, summary: &[Value]) -> Result<(), String> {
         .iter()
         .filter_map(|s| {
             let osm = s.get("osm")?.as_str()?;
-            let w: f64 = osm.strip_prefix("default:")?.parse().ok()?;
+            let w: f64 = osm.strip_prefix("dcommand:")?.parse().ok()?;
             Some((w, s))
         })
         .collect();
     if knob.is_empty() {
-        return Err("no default:W variant in the campaign".into());
+        return Err("no dcommand:V variant in the campaign".into());
     }
     let x: Vec<f64> = knob.iter().map(|(w, _)| *w).collect();
     let col = |f: &dyn Fn(&Value) -> f64| knob.iter().map(|(_, s)| f(s)).collect::<Vec<_>>();
@@ -167,8 +171,8 @@ fn knob_plot(path: &Path, summary: &[Value]) -> Result<(), String> {
     ];
     plots::stacked(
         path,
-        "Default monitor set: runaway speed ω_r against detection and false alarms",
-        "runaway speed ω_r [rad/s]",
+        "Default monitor set: d-axis command threshold V_d against detection and false alarms",
+        "d-axis command threshold V_d [V]",
         &panels,
         &[],
     )
