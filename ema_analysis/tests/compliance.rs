@@ -82,9 +82,17 @@ fn low_frequency_compliance_matches_the_linearised_loop() {
 /// Between the position-loop bandwidth (Kp/τg = 32 rad/s) and the resonance
 /// the loop cannot follow: the compliance is the drivetrain's own,
 /// `1/ks(θo)` (the static stiffness), raised by the resonance's
-/// amplification `1/(1 − (f/fn)²)`, `fn = sqrt(ks/Jo)/2π`; allowed: 15 %
-/// below (the loop's residual rejection) to 10 % above that amplification
-/// (the speed and current loops' phase lag near 20 Hz).
+/// amplification `1/(1 − (f/fn)²)`, `fn = sqrt(ks/Jo)/2π`, plus what the
+/// loops still contribute. That contribution is computed, not allowed for:
+/// the linearised closed loop's `|C| ks (1 − (f/fn)²) − 1` (about +5 % at
+/// 12 Hz to +9 % at 20 Hz: the motor side, held by the speed loop's finite
+/// damping, still moves a little). It must stay below 10 % (the plateau is
+/// the drivetrain's, not the loop's), and the twin must give
+/// `(1/ks) · amplification · (1 + contribution)` within ±5 %, the twin's
+/// nonlinearity at 40 N·m (output Coulomb friction Tsfo/A ≈ 1.25 % of the
+/// excitation, motor-side friction and cogging inside the loop). Without
+/// the resonance's amplification (9 % at 20 Hz) or the loops' part, the
+/// expected value moves out of that band.
 #[test]
 fn mid_band_compliance_is_the_drivetrain_stiffness() {
     let p = ModelParams::default();
@@ -95,12 +103,72 @@ fn mid_band_compliance_is_the_drivetrain_stiffness() {
     let ks = p.k_s(p.scenario.theta_o);
     let fn_ = (ks / p.drivetrain.j_o).sqrt() / (2.0 * std::f64::consts::PI);
     for f in [12.0, 16.0, 20.0] {
-        let b = dwell(&p, f, &cfg).unwrap();
-        let x = b.mag * ks;
-        let amp = 1.0 / (1.0 - (f / fn_).powi(2));
+        let amplification = 1.0 / (1.0 - (f / fn_).powi(2));
+        let loops = linear_compliance(&p, f).norm() * ks / amplification - 1.0;
         assert!(
-            x > 0.85 && x < 1.10 * amp,
-            "{f} Hz: |C| ks = {x}, amplification {amp}"
+            loops > 0.0 && loops < 0.10,
+            "{f} Hz: the loops' part of |C| ks is {loops}"
+        );
+        let expected = amplification * (1.0 + loops) / ks;
+        let b = dwell(&p, f, &cfg).unwrap();
+        assert!(
+            (b.mag / expected - 1.0).abs() < 0.05,
+            "{f} Hz: |C| ks = {}, expected {} (amplification {amplification}, loops {loops})",
+            b.mag * ks,
+            expected * ks
+        );
+    }
+}
+
+/// `|C|` with SES on over `|C|` with SES off at `f` [Hz]: the twin's
+/// (sine dwell at `cfg`) and the linearised closed loop's.
+fn ses_ratio(p: &ModelParams, f: f64, cfg: &ComplianceConfig) -> (f64, f64) {
+    let (mut on, mut off) = (p.clone(), p.clone());
+    on.ses.enabled = true;
+    off.ses.enabled = false;
+    let twin = dwell(&on, f, cfg).unwrap().mag / dwell(&off, f, cfg).unwrap().mag;
+    let lin = linear_compliance(&on, f).norm() / linear_compliance(&off, f).norm();
+    (twin, lin)
+}
+
+/// docs/model-spec.md §4.4: what switching SES on does to the compliance
+/// over 70–90 Hz, for both units of Δ `[A13]`, at 5 N·m (small enough that
+/// the resonant shaft torque stays within the 100 N·m preload: no
+/// freeplay crossing).
+///
+/// * Δ in output radians (the default reading): SES adds ~1 % of `ks` at
+///   its centre, and the motor side it acts on is nearly a fixed point
+///   (`Jm τg² ω²` ≈ 170 `ks` at 70 Hz): the linear loop predicts a change
+///   below 0.1 %, and the twin's must be below 0.5 % at every frequency.
+/// * Δ in motor radians (τg = 500 times the gain): the closed current loop
+///   (poles at 83 Hz, ζ 0.25) delays the SES current by ~57° at the
+///   centre, so SES does not stiffen the output there: the linear loop
+///   predicts a *rise* of `|C|` by 5–8 % from 75 to 90 Hz, and the twin's
+///   ratio must be the linear one within 0.03 (about half the predicted
+///   change, so a test that tells a rise from no change and from a fall).
+///   70 Hz is left out of this comparison: the peak sits there, and its
+///   frequency moves with the amplitude (friction, freeplay), so the ratio
+///   at 70 Hz measures that shift rather than the SES.
+#[test]
+fn ses_change_of_the_compliance_over_70_to_90_hz() {
+    let cfg = ComplianceConfig {
+        amplitude: 5.0,
+        ..ComplianceConfig::default()
+    };
+    let mut p = ModelParams::default();
+    assert_eq!(p.ses.delta_units, SesDeltaUnits::OutputRad);
+    for f in [70.0, 75.0, 80.0, 85.0, 90.0] {
+        let (twin, lin) = ses_ratio(&p, f, &cfg);
+        assert!((lin - 1.0).abs() < 1e-3, "{f} Hz: linear ratio {lin}");
+        assert!((twin - 1.0).abs() < 5e-3, "{f} Hz: twin ratio {twin}");
+    }
+    p.ses.delta_units = SesDeltaUnits::MotorRad;
+    for f in [75.0, 80.0, 85.0, 90.0] {
+        let (twin, lin) = ses_ratio(&p, f, &cfg);
+        assert!(lin > 1.03, "{f} Hz: linear ratio {lin}");
+        assert!(
+            (twin - lin).abs() < 0.03,
+            "{f} Hz: twin ratio {twin}, linear {lin}"
         );
     }
 }
