@@ -1,8 +1,10 @@
 """`ema_twin identify` end to end: the JSON contract, the bag path (write the
-virtual campaign as bags, identify from them, same parameters) and the
-refusal of a bag without the needed topics."""
+virtual campaign as bags, identify from them, same parameters; the paper's
+tests 1-5 alone without our test 6) and the refusal of a bag without the
+needed topics."""
 
 import json
+import shutil
 from pathlib import Path
 
 import pytest
@@ -35,9 +37,12 @@ def test_json_contract_and_bag_round_trip(processes, release_binary, tmp_path: P
         assert set(x) == {"name", "true", "identified", "rel_error", "test"}
         # The issue's bound with ideal sensors.
         assert abs(x["rel_error"]) <= 0.02, x
-        assert x["test"] in (1, 3, 4, 5), x
+        assert x["test"] in (1, 3, 4, 5, 6), x
+    assert {direct[n]["test"] for n in ("T_sfo", "omega_sfo", "d_vfo")} == {6}
+    assert out["notes"] == []
     runs = sorted(d.name for d in bags.iterdir())
-    assert runs == ["test1-a", "test1-b", "test2-a", "test2-b", "test3", "test4", "test5"]
+    assert runs == ["test1-a", "test1-b", "test2-a", "test2-b", "test3", "test4", "test5",
+                    "test6-a", "test6-b"]
 
     code, p = run(processes, release_binary, "from_bags", "--json", "--bag", bags)
     assert code == 0, p.tail()
@@ -55,6 +60,21 @@ def test_json_contract_and_bag_round_trip(processes, release_binary, tmp_path: P
     assert one["lambda_m"]["test"] == 3
     assert one["lambda_m"]["identified"] == pytest.approx(direct["lambda_m"]["identified"], rel=1e-12)
     assert one["R"]["test"] is None and one["R"]["identified"] == one["R"]["true"]
+
+    # The paper's five tests alone (test 6 is optional): every parameter is
+    # still identified, the output friction from test 5, and the output says so.
+    paper = tmp_path / "paper"
+    for r in runs[:7]:
+        shutil.copytree(bags / r, paper / r)
+    code, p = run(processes, release_binary, "paper_bags", "--json", "--bag", paper)
+    assert code == 0, p.tail()
+    out, five = parameters(p)
+    assert all(x["test"] in (1, 3, 4, 5) for x in out["parameters"]), out["parameters"]
+    assert {five[n]["test"] for n in ("T_sfo", "omega_sfo", "d_vfo")} == {5}
+    assert len(out["notes"]) == 1 and "no test-6 data" in out["notes"][0], out["notes"]
+    code, p = run(processes, release_binary, "paper_bags_table", "--bag", paper)
+    assert code == 0, p.tail()
+    assert "note: no test-6 data" in p.stdout(), p.stdout()
 
 
 def test_bag_without_the_topics_is_refused(processes, release_binary, tmp_path: Path):

@@ -1,12 +1,13 @@
-//! Virtual identification: the paper's tests 1–5 on the twin recover
-//! Table 3 (ideal and quantised sensors, ≤ 2 %; Table 1 sensors on five
-//! seeds, ≥ 14 of 16 within 10 %), and each estimator recovers known
-//! parameters from synthetic signals made without the model.
+//! Virtual identification: the paper's tests 1–5 and our test 6 (output
+//! friction at constant speed) on the twin recover Table 3 (ideal
+//! sensors ≤ 2 %; quantised ≤ 2 %, `dvfo` ≤ 10 %; Table 1 sensors on five
+//! seeds, ≥ 14 of 16 within 10 % and `Jo` within 5 %), and each estimator
+//! recovers known parameters from synthetic signals made without the model.
 
 use ema_analysis::identify::{
     bemf, brake, cogging::Harmonic, electrical, friction::Friction, identify, identify_seeds,
-    inertia, output, run_campaign, series::Series, spread, table, DeltaZero, Design,
-    PARAMETER_NAMES,
+    inertia, output, output_friction, run_campaign, series::Series, spread, table, DeltaZero,
+    Design, PARAMETER_NAMES,
 };
 use ema_model::params::{ModelParams, SensorProfile};
 
@@ -57,11 +58,10 @@ fn ideal_sensors_recover_table3_within_2_percent() {
 }
 
 /// Quantisation alone (the twin's default sensors): the issue's target,
-/// every parameter of Table 3 within 2 % and `dvfo` within 10 %.
-/// Not met yet: the output friction (`Tsfo` −9 %, `ωsfo` −12 %, `dvfo`
-/// +265 %, see docs/identify.md). Run with `--ignored`.
+/// every parameter of Table 3 within 2 % and `dvfo` within 10 %; the
+/// output friction comes from test 6 (test 5 alone gave `Tsfo` −9 %,
+/// `ωsfo` −12 %, `dvfo` +265 %, which stay as cross-checks).
 #[test]
-#[ignore = "target of issue 10 not met yet: output friction under quantisation"]
 fn quantised_sensors_recover_table3() {
     let p = params(SensorProfile::Quantised);
     let id = identify(&run_campaign(&p, &|_| {}).unwrap(), &p).unwrap();
@@ -71,8 +71,15 @@ fn quantised_sensors_recover_table3() {
         if r.test.is_none() || r.rel_error.abs() > bound {
             off.push(format!("{} {:+.3} %", r.name, 100.0 * r.rel_error));
         }
+        if matches!(r.name, "T_sfo" | "omega_sfo" | "d_vfo") {
+            assert_eq!(r.test, Some(6), "{r:?}");
+        }
     }
     assert!(off.is_empty(), "{off:?}");
+    // Test 5's output friction is kept as a cross-check.
+    for name in ["T_sfo (test 5)", "omega_sfo (test 5)", "d_vfo (test 5)"] {
+        assert!(id.checks.iter().any(|c| c.name == name), "{name}");
+    }
 }
 
 /// Quantisation alone: the output inertia, which the previous estimator
@@ -159,12 +166,13 @@ fn table1_sensors_recover_j_o_on_seeds_1_to_5() {
 }
 
 /// The issue's Table 1 target: on every seed 1–5 at least 14 of the 16
-/// parameters within 10 % (and `Jo` within 5 %). Not met yet on seed 2
-/// (`ωsfo` +13 %, `dvfo`, `T_hd1` −22 %). Run with `--ignored`.
+/// parameters within 10 % (`Jo` within 5 %:
+/// [`table1_sensors_recover_j_o_on_seeds_1_to_5`]). With test 5 alone
+/// seed 2 had 13 (`ωsfo` +13 %, `dvfo`, `T_hd1` −22 %).
 #[test]
-#[ignore = "target of issue 10 not met yet on seed 2"]
 fn table1_sensors_recover_14_of_16_on_seeds_1_to_5() {
     let runs = table1_seeds();
+    assert_eq!(runs.len(), 5);
     let bad: Vec<String> = runs
         .iter()
         .filter(|r| r.rows.iter().filter(|x| x.rel_error.abs() > 0.10).count() > 2)
@@ -411,6 +419,87 @@ fn output_side_estimator_recovers_inertia_friction_and_the_deformation_zero() {
     assert!(e(o.friction.d_v, fr.d_v) < 0.10, "{o:?}");
     // The zero: −bias (δ = θm/τg − θo reads θo + bias).
     assert!((o.delta_zero.offset + bias).abs() < 1e-5, "{o:?}");
+}
+
+/// Test 6's estimator on an exact steady state: the output moving at
+/// constant speeds forward and back (stops between the plateaus), the
+/// drivetrain in contact on the side of the motion, deformed by
+/// `Tfo(v)/ks(θo)`; the motor angle read with a zero error of more than
+/// the freeplay (output-referred) and the output angle by a quantised
+/// encoder with a scale error (a `δ0(θo)` the estimator never sees).
+#[test]
+fn output_friction_estimator_recovers_the_friction_law_from_constant_speed_plateaus() {
+    let d = Design {
+        pole_pairs: 4.0,
+        tau_g: 400.0,
+        k_s_min: 1.2e4,
+        gamma_k: 1e5,
+        theta_o_max: 0.14,
+        d_s: 2.0,
+        freeplay: 1.2e-3,
+    };
+    let fr = Friction {
+        t_sf: 0.4,
+        omega_sf: 2e-3,
+        d_v: 0.15,
+    };
+    let (bias, scale, q) = (1.1e-3, 4e-4, 2.0 * std::f64::consts::PI / 1_048_576.0);
+    let levels = [5e-4, 1.2e-3, 6e-3, 0.03, 0.1, 0.25];
+    let stop = 0.1;
+    let hold = |v: f64| (0.1 / v).min(0.8);
+    let mut s = series(6, 0);
+    let mut x: f64 = 0.0;
+    let mut thm = 0.0;
+    let push = |s: &mut Series, thm: f64, tho: f64| {
+        s.theta_m.push(thm + d.tau_g * bias);
+        s.theta_o.push(((tho + scale * tho) / q).round() * q);
+    };
+    for v in levels {
+        for sign in [1.0, -1.0] {
+            for _ in 0..(stop / TS) as usize {
+                push(&mut s, thm, x);
+            }
+            let w = sign * v;
+            for _ in 0..(hold(v) / TS) as usize {
+                x += w * TS;
+                let delta = sign * 0.5 * d.freeplay + fr.torque(w) / d.stiffness(x);
+                thm = d.tau_g * (x + delta);
+                push(&mut s, thm, x);
+            }
+        }
+    }
+    let n = s.theta_m.len();
+    let full = series(6, n);
+    let s = Series {
+        theta_m: s.theta_m,
+        theta_o: s.theta_o,
+        ..full
+    };
+    let f = output_friction::fit(&[&s], &d).unwrap();
+    assert_eq!(f.levels.len(), levels.len(), "{f:?}");
+    assert!(f.omega_sf_identified, "{f:?}");
+    let e = |a: f64, b: f64| (a / b - 1.0).abs();
+    assert!(e(f.friction.t_sf, fr.t_sf) < 2e-3, "{f:?}");
+    assert!(e(f.friction.omega_sf, fr.omega_sf) < 5e-3, "{f:?}");
+    assert!(e(f.friction.d_v, fr.d_v) < 1e-2, "{f:?}");
+    // Without a level inside the band, ωsf is reported as not identified.
+    let fast: Vec<f64> = levels[2..].to_vec();
+    let cut: usize = levels[..2]
+        .iter()
+        .map(|&v| 2 * ((stop / TS) as usize + (hold(v) / TS) as usize))
+        .sum();
+    let tail = Series {
+        theta_m: s.theta_m[cut..].to_vec(),
+        theta_o: s.theta_o[cut..].to_vec(),
+        ..series(6, n - cut)
+    };
+    let g = output_friction::fit(&[&tail], &d).unwrap();
+    assert_eq!(g.levels.len(), fast.len(), "{g:?}");
+    assert!(!g.omega_sf_identified, "{g:?}");
+    assert!(e(g.friction.t_sf, fr.t_sf) < 2e-3, "{g:?}");
+    // A run that never holds a speed is refused with the reason.
+    let e = output_friction::fit(&[&series(6, 20_000)], &d).unwrap_err();
+    assert!(e.to_string().contains("constant-speed levels"), "{e}");
 }
 
 /// A rotor on a spring–damper (the brake) driven by current steps.

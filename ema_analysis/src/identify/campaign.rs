@@ -9,7 +9,14 @@
 //! | 3 | drive motor, phases open | `ωm` = 20, −40, 60, −80, 100, −100 rad/s (50 ms each, 10 ms raised-cosine ramps), line-to-line voltages measured |
 //! | 4 | brakes engaged, current loop | `iq,ref` square waves ±1, ±2, ±3 A (30 ms half-periods), `id,ref = 0` |
 //! | 5 | brakes released, speed loop | `ωm,ref` square waves ±100, ±40, ±10, ±2 rad/s (0.1 s half-periods), then slow staircases 1, 0.25, 0.05 rad/s each way (0.4 s steps) |
+//! | 6 | brakes released, drive motor, phases open | output friction at constant speed: the drive motor turns the motor shaft at [`friction_test::RUN_LEVELS`] (output-referred), each level forward then back ([`super::friction_test`]); two runs, `test6-a` (the slow levels) and `test6-b` |
+//!
+//! Test 6 is not one of the paper's tests: test 5's speed loop cannot hold
+//! the output at a steady speed below the output's Coulomb velocity, nor
+//! reach output speeds where the viscous term stands out of the sliding
+//! friction (see docs/identify.md).
 
+use super::friction_test;
 use super::rig::{Drive, Rig, RigSetup};
 use super::series::Series;
 use super::IdentifyError;
@@ -25,7 +32,8 @@ pub const ROTOR_ANGLES: [f64; 2] = [0.0, 0.195];
 pub struct Run {
     /// Test number 1–5.
     pub test: u8,
-    /// Index of the rotor angle ([`ROTOR_ANGLES`]) for tests 1 and 2.
+    /// Index of the rotor angle ([`ROTOR_ANGLES`]) for tests 1 and 2; of
+    /// the group of speed levels ([`friction_test::RUN_LEVELS`]) for test 6.
     pub position: usize,
 }
 
@@ -41,25 +49,30 @@ impl Run {
         for test in [3, 4, 5] {
             v.push(Run { test, position: 0 });
         }
+        for position in 0..friction_test::RUN_LEVELS.len() {
+            v.push(Run { test: 6, position });
+        }
         v
     }
 
     /// A short name, e.g. `test1-a`.
     pub fn name(&self) -> String {
-        if self.test <= 2 {
+        if self.test <= 2 || self.test == 6 {
             format!("test{}-{}", self.test, (b'a' + self.position as u8) as char)
         } else {
             format!("test{}", self.test)
         }
     }
 
-    /// Simulated duration [s].
-    pub fn duration(&self) -> f64 {
+    /// Simulated duration [s] for the parameters `p` (test 6's take-ups
+    /// depend on `τg` and `εp`).
+    pub fn duration_for(&self, p: &ModelParams) -> f64 {
         match self.test {
             1 => SETTLE + CHIRP_T,
             2 => SETTLE + VQ_STEPS.len() as f64 * 2.0 * STEP_T,
             3 => drag_duration(),
             4 => SETTLE + IQ_SQUARE.len() as f64 * 2.0 * SQUARE_T,
+            6 => self.friction_profile(p).duration(),
             _ => speed_profile_duration(),
         }
     }
@@ -78,16 +91,23 @@ impl Run {
                 0.0
             },
             brakes: matches!(self.test, 1 | 2 | 4),
-            drag: self.test == 3,
+            drag: matches!(self.test, 3 | 6),
             speed_pi: (self.test == 5).then_some(TEST5_SPEED_PI),
         };
         let mut rig = Rig::new(p, setup, &self.name())?;
         let ts = p.sim.ts;
-        let n = (self.duration() / ts).round() as usize;
+        let profile = (self.test == 6).then(|| self.friction_profile(p));
+        let n = (self.duration_for(p) / ts).round() as usize;
         let every = (n / 50).max(1);
         for k in 0..n {
             let t = k as f64 * ts;
-            rig.step(self.drive(t));
+            let drive = match &profile {
+                Some(f) => Drive::Drag {
+                    omega: f.motor_speed(t),
+                },
+                None => self.drive(t),
+            };
+            rig.step(drive);
             if k % every == 0 {
                 progress(k as f64 / n as f64);
             }
@@ -96,8 +116,18 @@ impl Run {
         Ok(rig.finish())
     }
 
-    /// The input at time `t` [s].
-    pub fn drive(&self, t: f64) -> Drive {
+    /// Test 6's speed profile for the parameters `p` (its take-ups depend
+    /// on `τg` and `εp`).
+    pub fn friction_profile(&self, p: &ModelParams) -> friction_test::Profile {
+        let levels = friction_test::RUN_LEVELS
+            .get(self.position)
+            .copied()
+            .unwrap_or(&[]);
+        friction_test::Profile::new(levels, p.drivetrain.tau_g, p.drivetrain.freeplay)
+    }
+
+    /// The input of tests 1–5 at time `t` [s] (test 6: [`Run::friction_profile`]).
+    fn drive(&self, t: f64) -> Drive {
         match self.test {
             1 => Drive::Voltage {
                 vd: chirp(t - SETTLE),

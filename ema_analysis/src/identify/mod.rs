@@ -1,13 +1,16 @@
-//! Virtual identification: the paper's tests 1–5 (§2.3) run on the
-//! twin's plant and sensors, and the project's own estimators recovering
-//! Table 3 from the sampled data.
+//! Virtual identification: the paper's tests 1–5 (§2.3), and a test 6 of
+//! our own for the output friction, run on the twin's plant and sensors,
+//! and the project's own estimators recovering Table 3 from the sampled
+//! data.
 //!
-//! * [`campaign`] — the five tests' inputs, run on the [`rig`] (plant,
+//! * [`campaign`] — the tests' inputs, run on the [`rig`] (plant,
 //!   sensors and the drives of the tests) into [`series::Series`];
+//!   [`friction_test`] — test 6's constant-speed profile;
 //! * [`electrical`] — `R`, `L` (tests 1, 2); [`bemf`] — `λm` (test 3);
 //!   [`output`] — `Jo`, output friction and the deformation's zero, in
 //!   momentum form, and [`inertia`] — `Jm`, motor friction, cogging, with
 //!   [`friction`], [`cogging`] and [`shaft`] (test 5);
+//!   [`output_friction`] — `Tsfo`, `ωsfo`, `dvfo` at constant speed (test 6);
 //!   [`brake`] — `kb`, `db` (test 4); [`calibration`] — phase-current
 //!   offsets from the inverter-off samples; [`lsq`] — the least-squares
 //!   solver; [`report`] — the Table 3 comparison; [`fitted`] — measured vs
@@ -17,8 +20,11 @@
 //! test on real hardware) goes through the same code: [`identify`].
 //! Order of the estimation: tests 1, 2 and 3 stand alone; test 5 needs
 //! `kt = 1.5 nd λm` from test 3; test 4 needs `kt` and the motor friction
-//! and cogging of test 5. A parameter whose test is missing from the data
-//! is taken from the configured parameters (and said so).
+//! and cogging of test 5; test 6 stands alone and, when present, gives
+//! the output friction (test 5's is then a cross-check; test 5's `ωsfo`
+//! is kept when no level of test 6 lies inside the Coulomb band). A
+//! parameter whose test is missing from the data is taken from the
+//! configured parameters (and said so).
 
 pub mod bemf;
 pub mod brake;
@@ -28,9 +34,11 @@ pub mod cogging;
 pub mod electrical;
 pub mod fitted;
 pub mod friction;
+pub mod friction_test;
 pub mod inertia;
 pub mod lsq;
 pub mod output;
+pub mod output_friction;
 pub mod report;
 pub mod rig;
 pub mod series;
@@ -82,7 +90,7 @@ pub enum IdentifyError {
         what: &'static str,
     },
     /// No data for any test.
-    #[error("no data of any identification test (tests 1-5)")]
+    #[error("no data of any identification test (tests 1-6)")]
     NoData,
 }
 
@@ -161,7 +169,7 @@ pub struct Identified {
 /// ([`Design`]) and the values of parameters whose test is absent.
 pub fn identify(series: &[Series], prior: &ModelParams) -> Result<Identified, IdentifyError> {
     let by = |t: u8| series.iter().filter(|s| s.test == t).collect::<Vec<_>>();
-    if (1..=5).all(|t| by(t).is_empty()) {
+    if (1..=6).all(|t| by(t).is_empty()) {
         return Err(IdentifyError::NoData);
     }
     for s in series {
@@ -263,6 +271,47 @@ pub fn identify(series: &[Series], prior: &ModelParams) -> Result<Identified, Id
         .unwrap_or(configured_cogging);
     let delta_zero = os.as_ref().map(|o| o.delta_zero).unwrap_or_default();
 
+    // Test 6: the output friction at constant speed; test 5's as a check.
+    let t6 = by(6);
+    let f6 = if t6.is_empty() {
+        None
+    } else {
+        Some(output_friction::fit(&t6, &d)?)
+    };
+    let (t_sfo, omega_sfo, d_vfo) = match (&f6, &os) {
+        (Some(f6), _) => {
+            if let Some(o) = &os {
+                let f5 = o.friction;
+                for (name, value, reference) in [
+                    ("T_sfo", f5.t_sf, dt.t_sfo),
+                    ("omega_sfo", f5.omega_sf, dt.omega_sfo),
+                    ("d_vfo", f5.d_v, dt.d_vfo),
+                ] {
+                    checks.push(Check {
+                        name: format!("{name} (test 5)"),
+                        value,
+                        reference,
+                    });
+                }
+            }
+            let omega_sfo = match (f6.omega_sf_identified, &os) {
+                (true, _) => Value::identified(f6.friction.omega_sf, 6),
+                (false, Some(o)) => Value::identified(o.friction.omega_sf, 5),
+                (false, None) => Value::configured(dt.omega_sfo),
+            };
+            (
+                Value::identified(f6.friction.t_sf, 6),
+                omega_sfo,
+                Value::identified(f6.friction.d_v, 6),
+            )
+        }
+        (None, o) => (
+            v5(o.as_ref().map(|s| s.friction.t_sf), dt.t_sfo),
+            v5(o.as_ref().map(|s| s.friction.omega_sf), dt.omega_sfo),
+            v5(o.as_ref().map(|s| s.friction.d_v), dt.d_vfo),
+        ),
+    };
+
     // Test 4: brakes.
     let t4 = by_c(4);
     let (k_b, d_b) = if t4.is_empty() {
@@ -289,9 +338,9 @@ pub fn identify(series: &[Series], prior: &ModelParams) -> Result<Identified, Id
         omega_sfm: v5(ms.as_ref().map(|s| s.friction.omega_sf), m.omega_sfm),
         d_vfm: v5(ms.as_ref().map(|s| s.friction.d_v), m.d_vfm),
         j_o: v5(os.as_ref().map(|s| s.j_o), dt.j_o),
-        t_sfo: v5(os.as_ref().map(|s| s.friction.t_sf), dt.t_sfo),
-        omega_sfo: v5(os.as_ref().map(|s| s.friction.omega_sf), dt.omega_sfo),
-        d_vfo: v5(os.as_ref().map(|s| s.friction.d_v), dt.d_vfo),
+        t_sfo,
+        omega_sfo,
+        d_vfo,
         k_b,
         d_b,
         cogging_identified: ms.is_some(),
@@ -308,12 +357,12 @@ pub fn run_campaign(
     progress: &(dyn Fn(f64) + Sync),
 ) -> Result<Vec<Series>, IdentifyError> {
     let runs = Run::all();
-    let total: f64 = runs.iter().map(|r| r.duration()).sum();
+    let total: f64 = runs.iter().map(|r| r.duration_for(p)).sum();
     let done = Mutex::new(vec![0.0; runs.len()]);
     runs.par_iter()
         .enumerate()
         .map(|(i, r)| {
-            let w = r.duration() / total;
+            let w = r.duration_for(p) / total;
             let report = |f: f64| {
                 let sum = {
                     let mut d = done.lock().unwrap_or_else(|e| e.into_inner());

@@ -37,6 +37,7 @@
 use super::friction::{sat, Friction};
 use super::inertia::separable_fit;
 use super::lsq::Lsq;
+use super::output_friction::step_of;
 use super::series::{derivative, smooth, Series};
 use super::shaft::{DeltaZero, Design};
 use super::IdentifyError;
@@ -113,13 +114,7 @@ impl<'a> Run<'a> {
         let wm: Vec<f64> = derivative(&thm_l, h).iter().map(|w| w / d.tau_g).collect();
         let d_omega: Vec<f64> = wm.iter().zip(&omega_free).map(|(m, o)| m - o).collect();
         // The output encoder's step: the smallest change between samples.
-        let lsb = s
-            .theta_o
-            .windows(2)
-            .map(|w| (w[1] - w[0]).abs())
-            .filter(|&x| x > 0.0)
-            .fold(f64::INFINITY, f64::min);
-        let lsb = if lsb.is_finite() { lsb } else { 0.0 };
+        let lsb = step_of(&s.theta_o);
         let band = DEAD_BAND_STEPS * lsb / ((2 * SAT_SMOOTHING + 1) as f64 * h);
         let omega_contact = wm
             .iter()

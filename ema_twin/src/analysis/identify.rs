@@ -1,5 +1,6 @@
-//! `ema_twin identify`: the paper's identification tests 1–5 (§2.3) run on
-//! the twin's plant and sensors, and Table 3 recovered from the sampled
+//! `ema_twin identify`: the paper's identification tests 1–5 (§2.3) and
+//! our test 6 (output friction at constant speed) run on the twin's plant
+//! and sensors, and Table 3 recovered from the sampled
 //! data by the estimators of `ema_analysis::identify` — or the same
 //! estimators on recorded bags (`--bag`), e.g. of real hardware.
 //!
@@ -52,7 +53,7 @@ pub struct Args {
     /// run) holding /joint_states and /ema/currents, instead of the virtual tests.
     #[arg(long, value_name = "BAG")]
     pub bag: Option<PathBuf>,
-    /// The test (1-5) a bag holds, for bags whose metadata does not say.
+    /// The test (1-6) a bag holds, for bags whose metadata does not say.
     #[arg(long, value_name = "N", requires = "bag")]
     pub test: Option<u8>,
     /// Also write each virtual test run as a bag DIR/<run>/ (e.g. DIR/test4).
@@ -74,10 +75,10 @@ pub fn run(a: &Args) -> Result<(), OfflineError> {
         });
     }
     if let Some(t) = a.test {
-        if !(1..=5).contains(&t) {
+        if !(1..=6).contains(&t) {
             return Err(OfflineError::Option {
                 option: "--test",
-                reason: format!("{t} is not a test number 1-5"),
+                reason: format!("{t} is not a test number 1-6"),
             });
         }
     }
@@ -116,6 +117,9 @@ pub fn run(a: &Args) -> Result<(), OfflineError> {
         print_json(&to_json(&rows, &id, sensors, &source, &series));
     } else {
         print_table(&rows, &id, sensors, &source);
+        for n in notes(&series) {
+            println!("  note: {n}");
+        }
     }
     Ok(())
 }
@@ -364,7 +368,24 @@ fn to_json(
         "cogging": id.cogging.iter().map(|h| json!({"index": h.index, "amplitude": h.amplitude, "phase": h.phase})).collect::<Vec<_>>(),
         "checks": id.checks.iter().map(|c| json!({"name": c.name, "value": c.value, "reference": c.reference,
             "rel_error": (c.value - c.reference) / c.reference.abs()})).collect::<Vec<_>>(),
+        "notes": notes(series),
     })
+}
+
+/// What the data lacks that the user should know: test 6 is optional
+/// (it is not one of the paper's tests), and without it the output
+/// friction comes from test 5.
+fn notes(series: &[Series]) -> Vec<String> {
+    let has = |t: u8| series.iter().any(|s| s.test == t);
+    let mut v = Vec::new();
+    if has(5) && !has(6) {
+        v.push(
+            "no test-6 data (output friction at constant speed): T_sfo, omega_sfo and d_vfo \
+             come from test 5, which excites them weakly (see docs/identify.md)"
+                .to_string(),
+        );
+    }
+    v
 }
 
 fn print_table(rows: &[ParamRow], id: &Identified, sensors: &str, source: &str) {

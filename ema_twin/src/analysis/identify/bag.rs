@@ -2,8 +2,8 @@
 //! `/joint_states` (`sensor_msgs/msg/JointState`, joints `*ema_motor`,
 //! `*ema_output`) and `/ema/currents` (`ema_msgs/msg/MotorCurrents`) with
 //! equal stamps, as the twin node publishes them. `metadata.yaml`'s
-//! `custom_data` names the test (`ema_identify.test: "1"`..`"5"`); a bag
-//! recorded elsewhere gives it with `--test N`. For test 3 (inverter off)
+//! `custom_data` names the test (`ema_identify.test: "1"`..`"6"`); a bag
+//! recorded elsewhere gives it with `--test N`. For tests 3 and 6 (inverter off)
 //! `vd`, `vq` hold the measured open-circuit terminal voltage in the
 //! measured dq frame.
 //!
@@ -148,8 +148,8 @@ fn read_one(path: &Path, test: Option<u8>) -> Result<Series, OfflineError> {
             ))
         }
     };
-    if !(1..=5).contains(&test) {
-        return Err(bag_err(path, format!("test {test} is not one of 1-5")));
+    if !(1..=6).contains(&test) {
+        return Err(bag_err(path, format!("test {test} is not one of 1-6")));
     }
     let label = bag
         .metadata()
