@@ -96,6 +96,29 @@ def test_sweep_and_compliance_json(processes, release_binary, tmp_path: Path):
     assert bode.is_file()
 
 
+def table_row(md: str, first_cell: str) -> list[str]:
+    """The cells of the markdown table row whose first cell is `first_cell`."""
+    for line in md.splitlines():
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if line.startswith("|") and cells[0] == first_cell:
+            return cells
+    raise AssertionError(f"no row {first_cell!r} in the report")
+
+
+def paragraph(md: str, start: str) -> str:
+    """The paragraph of the report that begins with `start`."""
+    for block in md.split("\n\n"):
+        if block.startswith(start):
+            return block
+    raise AssertionError(f"no paragraph starting {start!r}")
+
+
+def model_json(processes, release_binary, name, *args):
+    code, p = run(processes, release_binary, name, *args, "--json")
+    assert code == 0, p.tail()
+    return json.loads(p.stdout())
+
+
 def test_report_quick_writes_every_section(processes, release_binary, tmp_path: Path):
     code, p = run(processes, release_binary, "report", "report", "--quick", "--out", tmp_path,
                   timeout=300.0)
@@ -111,3 +134,45 @@ def test_report_quick_writes_every_section(processes, release_binary, tmp_path: 
         if line.startswith("![") and "](report/" in line:
             target = line.split("](", 1)[1].split(")", 1)[0]
             assert (tmp_path / target).is_file(), target
+
+    check_report_figures(processes, release_binary, md)
+
+
+def check_report_figures(processes, release_binary, md: str):
+    """The quick report's tables and prose carry the figures the model's own
+    commands print when run on their own (formatted as the report formats
+    them), and its prose has no missing figure."""
+    ms = lambda x: f"{x * 1e3:.2f}"  # noqa: E731
+    default = model_json(processes, release_binary, "t_default", "transient")
+    literal = model_json(processes, release_binary, "t_literal", "transient", "--osm-filter", "none")
+    for first, fig in (("(defaults)", default), ("`--osm-filter none`", literal)):
+        row = table_row(md, first)
+        assert row[1:7] == [ms(fig["t_fd"]), fig["first_monitor"], ms(fig["dev_at_fd"]),
+                            ms(fig["dev_at_fc"]), ms(fig["dev_max"]), f"{fig['peak_omega_m']:.1f}"], row
+    text = paragraph(md, "**Assumptions.** The scenario is the worst case")
+    for what, fig in (("the literal monitors, `--osm-filter none`,", literal), ("the default set,", default)):
+        want = f"{what} `t_FD` {ms(fig['t_fd'])} ms (first `{fig['first_monitor']}`), {ms(fig['dev_max'])} mrad"
+        assert want in text, (want, text)
+
+    hold = model_json(processes, release_binary, "hold_literal", "hold", "--loads", "table2",
+                      "-p", "monitors.osm_filter=none")
+    row = table_row(md, "`ema_twin hold --loads table2 -p monitors.osm_filter=none`")
+    assert row[3] == f"{hold['pos_err_max'] * 1e3:.3f}" and row[4] == f"{hold['osm_value_max']:.4f}", row
+    assert hold["confirmed"], "the literal OSM false-alarms in the Table 2 hold (model-spec.md §6.1)"
+    text = paragraph(md, "**Assumptions.** The random part of the load")
+    want = f"the literal OSM (`osm_filter=none`) confirms `{'`, `'.join(hold['confirmed'])}` " \
+           f"(first at {hold['t_fd']:.4f} s)"
+    assert want in text, (want, text)
+
+    stab = model_json(processes, release_binary, "stability", "stability")
+    cl, ses = stab["current_loop"], stab["ses"]
+    text = paragraph(md, "**What SES does**")
+    for want in (f"its poles are at {cl['natural_hz']:.1f} Hz with ζ {cl['damping']:.3f}",
+                 f"gain {cl['gain']:.2f} and phase {cl['phase_deg']:.1f}°",
+                 f"reaches the motor at {ses['phase_with_current_loop_deg']:.1f}°",
+                 f"adds {ses['stiffness_at_centre']:.1f} N·m/rad at its {ses['centre_hz']:.1f} Hz centre"):
+        assert want in text, (want, text)
+    # Every figure the prose quotes was computed: none is missing.
+    for start in ("**Assumptions.** The scenario", "**Assumptions.** The random part", "**What SES does**",
+                  "* `t_FD` and the deviations"):
+        assert "—" not in paragraph(md, start), start

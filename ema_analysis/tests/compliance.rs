@@ -143,7 +143,7 @@ fn ses_ratio(p: &ModelParams, f: f64, cfg: &ComplianceConfig) -> (f64, f64) {
 /// * Δ in motor radians (τg = 500 times the gain): the closed current loop
 ///   (poles at 83 Hz, ζ 0.25) delays the SES current by ~57° at the
 ///   centre, so SES does not stiffen the output there: the linear loop
-///   predicts a *rise* of `|C|` by 5–8 % from 75 to 90 Hz, and the twin's
+///   predicts a *rise* of `|C|` by 6–7 % from 75 to 90 Hz, and the twin's
 ///   ratio must be the linear one within 0.03 (about half the predicted
 ///   change, so a test that tells a rise from no change and from a fall).
 ///   70 Hz is left out of this comparison: the peak sits there, and its

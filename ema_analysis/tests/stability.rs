@@ -168,6 +168,20 @@ fn ses_phase_at_the_drivetrain_mode() {
     let lag = g.phase_with_current_loop_deg - g.phase_at_centre_deg;
     let lag = (lag + 540.0) % 360.0 - 180.0;
     assert!(lag < -30.0, "current-loop lag at the mode: {lag}");
+    // At the drivetrain mode itself, at θo = +0.14 rad (the hold) and at 0:
+    // the section is within ±20° of −180° (a stiffness), but SES then the
+    // closed current loop is more than 30° from it (the current loop's own
+    // phase there, independent of the units of Δ).
+    for mode in g.mode_hz {
+        let (_, phase) = ses_response(&p, mode);
+        assert!(phase.abs() > 160.0, "{mode} Hz: SES phase {phase}°");
+        let cl = current_loop(&p, mode);
+        let chain = (phase + cl.phase_deg + 540.0) % 360.0 - 180.0;
+        assert!(
+            chain.abs() < 150.0 && cl.phase_deg < -30.0,
+            "{mode} Hz: SES and current loop at {chain}° ({cl:?})"
+        );
+    }
 }
 
 /// The full hold at +0.14 rad under −100 N·m: with the output friction's

@@ -63,6 +63,8 @@ pub struct Ctx {
     pub quick: bool,
     /// Monte Carlo size.
     pub mc_n: u64,
+    /// Figures a later section (the footer) quotes.
+    pub facts: sections::prose::Facts,
     progress: Progress,
     done: usize,
     total: usize,
@@ -219,6 +221,7 @@ pub fn run(a: &Args) -> Result<(), OfflineError> {
         failed: Vec::new(),
         quick: a.quick,
         mc_n: a.mc_n.unwrap_or(if a.quick { 200 } else { 1000 }),
+        facts: Default::default(),
         progress: Progress::new("report"),
         done: 0,
         total: sections::COMMANDS,

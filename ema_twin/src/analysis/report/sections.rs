@@ -5,6 +5,7 @@
 //! [`campaign`] hold the others.
 
 pub mod campaign;
+pub mod prose;
 pub mod studies;
 pub mod tradeoff;
 
@@ -13,11 +14,12 @@ pub use studies::{compliance, identify, sweeps};
 pub use tradeoff::tradeoff;
 
 use super::{num, text, Args, Ctx, Run};
+use prose::{parse, HoldFig, TransientFig};
 use serde_json::Value;
 use std::fmt::Write as _;
 
 /// Number of subprocesses (for the progress bar).
-pub const COMMANDS: usize = 35;
+pub const COMMANDS: usize = 36;
 
 /// The command line of a run as a code block.
 pub(super) fn cmd_block(ctx: &mut Ctx, r: &Run) {
@@ -66,6 +68,29 @@ pub fn header(ctx: &mut Ctx, a: &Args) {
 
 const TRANSIENT_HEAD: &str = "| options | t_FD [ms] | first monitor | dev@t_FD [mrad] | dev@t_FC [mrad] | dev max [mrad] | peak ωm [rad/s] | peak iq [A] | peak id [A] | peak \\|i\\| [A] | figure |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
 
+/// The §1 figures and the assumptions they hinge on, from the rows above.
+fn transient_prose(figs: &[(&str, TransientFig)]) -> String {
+    let get = |name: &str| figs.iter().find(|(n, _)| *n == name).map(|(_, f)| f);
+    let summary = |name| get(name).map_or_else(|| "—".into(), TransientFig::summary);
+    let peak_i = |name| prose::fmt(get(name).and_then(|f| f.peak_i), 1.0, 2);
+    format!(
+        "\n![default transient](report/transient_default.png)\n\n\
+         ![literal OSM transient](report/transient_literal.png)\n\n\
+         **Assumptions.** The scenario is the worst case `[A16]` (load opposing the deflection, \
+         `vq_f = −Vmax`). `t_FD` and every deviation depend first on the monitor set and its OSM \
+         filter `[A17]`, `[A20]` (rows above: the literal monitors, `--osm-filter none`, {}; the \
+         default set, {}), then on the voltage limit `[A18]` (per-axis is the paper's; the \
+         physical vector limit lowers the peak `|i|` from {} A to {} A), the damper model `[A1]` \
+         (`Rd = 15 Ω`) or the open phases without it `[A2]`, the harmonic phases `[A3]` (the \
+         fault instant relative to the load; see §5 for random phases) and the monitor \
+         thresholds `[A15]`.\n\n",
+        summary("transient_literal"),
+        summary("transient_default"),
+        peak_i("transient_default"),
+        peak_i("transient_vector"),
+    )
+}
+
 /// Transients (damper, OSM, voltage limit), holds, convergence.
 pub fn model_core(ctx: &mut Ctx) {
     ctx.push("## 1. Failure transient (model-spec.md §7.3)\n\n");
@@ -110,6 +135,7 @@ pub fn model_core(ctx: &mut Ctx) {
     ];
     let mut table = String::from(TRANSIENT_HEAD);
     let mut fails = Vec::new();
+    let mut figs: Vec<(&str, TransientFig)> = Vec::new();
     for (name, opts) in cases {
         let (path, link) = ctx.fig(&format!("{name}.png"));
         let mut args = vec!["transient"];
@@ -117,12 +143,15 @@ pub fn model_core(ctx: &mut Ctx) {
         args.extend_from_slice(&["--plot", &path]);
         let r = ctx.run(&args);
         let shown_opts = if opts.is_empty() {
-            "(defaults: OSM 0.3 Hz, damper 15 Ω, per-axis)".to_string()
+            "(defaults)".to_string()
         } else {
             format!("`{}`", opts.join(" "))
         };
         match &r.out {
             Ok(v) => {
+                if let Some(f) = parse::<TransientFig>(v) {
+                    figs.push((name, f));
+                }
                 let _ = writeln!(
                     table,
                     "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | [png]({link}) |",
@@ -145,18 +174,7 @@ pub fn model_core(ctx: &mut Ctx) {
     for r in &fails {
         ctx.fail("failure transient", r);
     }
-    ctx.push(
-        "\n![default transient](report/transient_default.png)\n\n\
-         ![literal OSM transient](report/transient_literal.png)\n\n\
-         **Assumptions.** The scenario is the worst case `[A16]` (load opposing the deflection, \
-         `vq_f = −Vmax`); `t_FD` and every deviation depend first on the OSM filter `[A17]` \
-         (literal monitor: ~26 ms; the default 0.3 Hz low-pass, chosen so that nominal holds do \
-         not false-alarm: ~65 ms and about twice the deviation), then on the voltage limit \
-         `[A18]` (per-axis is the paper's; the physical vector limit lowers the currents), the \
-         damper model `[A1]` (`Rd = 15 Ω`) or the open phases without it `[A2]`, the harmonic \
-         phases `[A3]` (the fault instant relative to the load; see §5 for random phases) and \
-         the monitor thresholds `[A15]`.\n\n",
-    );
+    ctx.push(&transient_prose(&figs));
 
     ctx.push("## 2. Nominal holds and the OSM false alarm (model-spec.md §6.1, §8)\n\n");
     let holds: [&[&str]; 5] = [
@@ -194,10 +212,16 @@ pub fn model_core(ctx: &mut Ctx) {
         "| command | iq mean [A] | Tstatic/(τg kt) [A] | max \\|θo − θcmd\\| [mrad] | max OSM value [rad/s] | confirmed | first at [s] |\n|---|---|---|---|---|---|---|\n",
     );
     let mut fails = Vec::new();
+    let mut table2: Vec<(bool, HoldFig)> = Vec::new();
     for args in holds {
         let r = ctx.run(args);
         match &r.out {
             Ok(v) => {
+                if args[1..3] == ["--loads", "table2"] {
+                    if let Some(f) = parse::<HoldFig>(v) {
+                        table2.push((args.contains(&"monitors.osm_filter=none"), f));
+                    }
+                }
                 let _ = writeln!(
                     t,
                     "| `{}` | {} | {} | {} | {} | {} | {} |",
@@ -217,11 +241,20 @@ pub fn model_core(ctx: &mut Ctx) {
     for r in &fails {
         ctx.fail("holds", r);
     }
-    ctx.push(
+    let hold = |literal: bool| {
+        table2
+            .iter()
+            .find(|(l, _)| *l == literal)
+            .map_or_else(|| "—".into(), |(_, f)| f.summary())
+    };
+    let _ = write!(
+        ctx.md,
         "\n**Assumptions.** The random part of the load is white noise band-passed 1–100 Hz at \
-         1.5 N·m RMS `[A8]`; the literal OSM (`osm_filter=none`) false-alarms in the Table 2 hold, \
-         the default low-pass `[A17]` does not. The holding current carries the cogging band \
+         1.5 N·m RMS `[A8]`. In the 10 s Table 2 hold the literal OSM (`osm_filter=none`) {}; \
+         the default set `[A17]`, `[A20]` {}. The holding current carries the cogging band \
          (±0.048 A, `[A3]` phases 0).\n\n",
+        hold(true),
+        hold(false)
     );
 
     ctx.push("## 3. Step-size convergence (model-spec.md §8)\n\n");
@@ -280,7 +313,7 @@ pub fn footer(ctx: &mut Ctx, wall: f64) {
     let _ = write!(
         ctx.md,
         "## 8. Where the results depend on assumptions\n\n\
-         * `t_FD` and the deviations: OSM filter `[A17]` (a factor of ~2.5 on `t_FD`), \
+         * `t_FD` and the deviations: monitor set and OSM filter `[A17]`, `[A20]` ({}), \
          thresholds `[A15]`, persistence `[A14]`, voltage limit `[A18]`, worst-case scenario `[A16]`.\n\
          * The runaway after `t_FD`: damper resistance and model `[A1]`, open phases without it `[A2]` \
          (overstates the undamped runaway above ~115 rad/s), ideal gear `[A5]`.\n\
@@ -289,10 +322,24 @@ pub fn footer(ctx: &mut Ctx, wall: f64) {
          * Compliance: SES gain and units `[A13]`, friction law `[A4]`, excitation amplitude (a \
          modelling choice of this analysis, not an assumption of the model).\n\n\
          Report generated in {wall:.1} s{}.\n",
+        osm_span(ctx.facts.osm_sweep.as_ref()),
         if ctx.failed.is_empty() {
             String::new()
         } else {
             format!("; **incomplete sections: {}**", ctx.failed.join(", "))
         }
     );
+}
+
+/// "`t_FD` from 26.50 ms (`none`) to 64.80 ms (`0.5`) over §6.2's settings".
+fn osm_span(sweep: Option<&prose::SweepFig>) -> String {
+    match sweep.and_then(prose::SweepFig::t_fd_span) {
+        Some(((lo, vlo), (hi, vhi))) => format!(
+            "`t_FD` from {:.2} ms (`{vlo}`) to {:.2} ms (`{vhi}`), a factor of {:.2}, over §6.2's settings",
+            lo * 1e3,
+            hi * 1e3,
+            hi / lo
+        ),
+        None => "§6.2's sweep is missing".into(),
+    }
 }

@@ -1,6 +1,7 @@
 //! Report sections: identification, compliance and the transient sweeps.
 
 use super::cmd_block;
+use super::prose::{self, parse, ComplianceRun, StabilityFig, SweepFig};
 use crate::analysis::report::{num, text, Ctx};
 use serde_json::Value;
 use std::fmt::Write as _;
@@ -77,6 +78,7 @@ pub fn compliance(ctx: &mut Ctx) {
         &rej,
     ]);
     cmd_block(ctx, &r);
+    let runs_10 = r.out.as_ref().ok().and_then(parse::<ComplianceRun>);
     match &r.out {
         Ok(v) => {
             let ks = v.get("k_s").and_then(Value::as_f64).unwrap_or(f64::NAN);
@@ -173,9 +175,11 @@ pub fn compliance(ctx: &mut Ctx) {
             "0.5".into(),
         ],
     ];
+    let mut amp_runs: Vec<Option<ComplianceRun>> = Vec::new();
     for args in runs {
         let refs: Vec<&str> = args.iter().map(String::as_str).collect();
         let r = ctx.run(&refs);
+        amp_runs.push(r.out.as_ref().ok().and_then(parse::<ComplianceRun>));
         match &r.out {
             Ok(v) => {
                 let ks = v.get("k_s").and_then(Value::as_f64).unwrap_or(f64::NAN);
@@ -213,24 +217,75 @@ pub fn compliance(ctx: &mut Ctx) {
     for r in &fails {
         ctx.fail("compliance", r);
     }
+    let r = ctx.run(&["stability"]);
+    let stab = r.out.as_ref().ok().and_then(parse::<StabilityFig>);
+    if stab.is_none() {
+        ctx.fail("compliance", &r);
+    }
+    let text = ses_prose(
+        runs_10.as_ref(),
+        amp_runs.get(1).and_then(Option::as_ref),
+        amp_runs.get(2).and_then(Option::as_ref),
+        stab.as_ref(),
+    );
     let _ = write!(
         ctx.md,
-        "\n![compliance with SES on Δ in motor radians]({mr_l})\n\n\
-         **Assumptions.** The SES gain and the units of Δ are `[A13]`: read as the table \
-         prints it (Δ in output radians, `kSES = 1e3`), SES is about 1 % of the drivetrain \
-         stiffness and the two curves coincide at 10 N·m (at 40 N·m the resonant shaft torque \
-         exceeds the 100 N·m preload and crosses the freeplay; the peak is then sensitive to \
-         small changes, SES's included, and the two peaks differ by up to ~15 %); with Δ in motor radians it changes the \
-         compliance by some ±10 % around the resonance (lower below it, higher above it), \
-         the current loop (~30 Hz bandwidth with Table 4) being too slow to make it a \
-         stiffness at 70–90 Hz. The low-frequency compliance is set by the position and \
-         speed loops (integral action: `C → 0` at DC); between ~10 Hz and the resonance it \
-         approaches `1/ks`. The resonance's height depends on the amplitude (output friction \
-         `[A4]`, freeplay).\n\n"
+        "\n![compliance with SES on Δ in motor radians]({mr_l})\n\n{text}"
     );
 }
 
-fn sweep_table(ctx: &mut Ctx, section: &str, args: &[&str], fig: &str) {
+/// The SES band of model-spec.md §4.4 [Hz].
+const SES_BAND: (f64, f64) = (70.0, 90.0);
+
+/// The §5 prose: what SES does, from the 10 N·m, 40 N·m and motor-radian
+/// runs and from `stability --json` (`—` where a run is missing).
+fn ses_prose(
+    at_10: Option<&ComplianceRun>,
+    at_40: Option<&ComplianceRun>,
+    motor_rad: Option<&ComplianceRun>,
+    stab: Option<&StabilityFig>,
+) -> String {
+    let pct = |x: Option<f64>| prose::fmt(x, 100.0, 1);
+    let (lo, hi) = SES_BAND;
+    let change = |r: Option<&ComplianceRun>| {
+        r.and_then(|r| r.ses_change(lo, hi))
+            .map_or_else(|| "—".into(), |c| c.summary())
+    };
+    let ks = at_10.map(|r| r.k_s);
+    let (cl, ses) = (stab.map(|s| &s.current_loop), stab.map(|s| &s.ses));
+    format!(
+        "**What SES does** (model-spec.md §4.4; `ema_twin stability` for the section and the \
+         current loop). The SES gain and the units of Δ are `[A13]`. Read as the table prints it \
+         (Δ in output radians, `kSES = 1e3`), the section adds {} N·m/rad at its {} Hz centre \
+         through an ideal current loop, {} % of `ks(θo)`: over {lo}–{hi} Hz SES changes `|C|` by \
+         {} at 10 N·m, and the peaks differ by {} %. At 40 N·m the resonant shaft torque exceeds \
+         the 100 N·m preload and crosses the freeplay, so the peak is sensitive to small changes, \
+         SES's included: the peaks differ by {} %. With Δ in motor radians (τg times more) SES \
+         changes `|C|` over {lo}–{hi} Hz by {}. The section has the phase §4.4 asks for ({}° at \
+         its centre), but the closed current loop is not slow: its poles are at {} Hz with ζ {}, \
+         and at {} Hz it has gain {} and phase {}°, so the SES current reaches the motor at {}° \
+         instead of 180° (part stiffness, part negative damping). The low-frequency compliance \
+         is set by the position and speed loops (integral action: `C → 0` at DC); between ~10 Hz \
+         and the resonance it approaches `1/ks`. The resonance's height depends on the amplitude \
+         (output friction `[A4]`, freeplay).\n\n",
+        prose::fmt(ses.map(|s| s.stiffness_at_centre), 1.0, 1),
+        prose::fmt(ses.map(|s| s.centre_hz), 1.0, 1),
+        pct(ses.zip(ks).map(|(s, k)| s.stiffness_at_centre / k)),
+        change(at_10),
+        pct(at_10.and_then(ComplianceRun::peak_change)),
+        pct(at_40.and_then(ComplianceRun::peak_change)),
+        change(motor_rad),
+        prose::fmt(ses.map(|s| s.phase_at_centre_deg), 1.0, 1),
+        prose::fmt(cl.map(|c| c.natural_hz), 1.0, 1),
+        prose::fmt(cl.map(|c| c.damping), 1.0, 3),
+        prose::fmt(cl.map(|c| c.at_hz), 1.0, 1),
+        prose::fmt(cl.map(|c| c.gain), 1.0, 2),
+        prose::fmt(cl.map(|c| c.phase_deg), 1.0, 1),
+        prose::fmt(ses.map(|s| s.phase_with_current_loop_deg), 1.0, 1),
+    )
+}
+
+fn sweep_table(ctx: &mut Ctx, section: &str, args: &[&str], fig: &str) -> Option<SweepFig> {
     let (path, link) = ctx.fig(&format!("{fig}.png"));
     let mut a: Vec<&str> = args.to_vec();
     a.extend_from_slice(&["--plot", &path]);
@@ -270,6 +325,7 @@ fn sweep_table(ctx: &mut Ctx, section: &str, args: &[&str], fig: &str) {
         }
         Err(_) => ctx.fail(section, &r),
     }
+    r.out.as_ref().ok().and_then(parse::<SweepFig>)
 }
 
 /// Parameter sweeps of the failure transient.
@@ -309,7 +365,7 @@ pub fn sweeps(ctx: &mut Ctx) {
          output, so it slows the runaway without stopping it.\n\n",
     );
     ctx.push("### 6.2 OSM speed filter `[A17]`: the price of no false alarm\n\n");
-    sweep_table(
+    ctx.facts.osm_sweep = sweep_table(
         ctx,
         "sweeps",
         &[
@@ -329,13 +385,17 @@ pub fn sweeps(ctx: &mut Ctx) {
     sweep_table(
         ctx,
         "sweeps",
-        &["sweep", "--param", "tstatic", "--values", "-100,100"],
+        &[
+            "sweep", "--param", "tstatic", "--values", "-100,100", "--t-end", "0.5",
+        ],
         "sweep_tstatic",
     );
     sweep_table(
         ctx,
         "sweeps",
-        &["sweep", "--param", "vq", "--values", "-28,28"],
+        &[
+            "sweep", "--param", "vq", "--values", "-28,28", "--t-end", "0.5",
+        ],
         "sweep_vq",
     );
     ctx.push("### 6.4 Brake engagement delay `t_FC − t_FD` (51 ms in the paper)\n\n");
