@@ -92,7 +92,7 @@ fn pole_pair_sign_change_matches_the_speed_loop_rig() {
         eprintln!(
             "{w} rad/s: max Re {:+.1}, rig ±{amp:.3} rad/s at {:.1} Hz",
             pt.max_real,
-            freq / 6.283185307179586
+            freq / std::f64::consts::TAU
         );
         if unstable {
             assert!(amp > 1.0, "{w} rad/s: a sustained oscillation, got ±{amp}");

@@ -54,7 +54,7 @@ fn q_current_step_matches_linear_dq_model() {
     let want = step_response(a, g, c.kp, c.ki, ts, 4000);
     let mut max_err: f64 = 0.0;
     let mut overshoot: f64 = 0.0;
-    for k in 0..400 {
+    for want_k in want.iter().take(400) {
         let iq = plant.state.i.iq;
         let v = pi.step(1.0 - iq);
         assert!(v.abs() < c.limit, "unsaturated: the closed form is linear");
@@ -64,7 +64,7 @@ fn q_current_step_matches_linear_dq_model() {
             mode: InverterMode::Enabled,
             t_extra: 0.0,
         });
-        max_err = max_err.max((plant.state.i.iq - want[k]).abs());
+        max_err = max_err.max((plant.state.i.iq - want_k).abs());
         overshoot = overshoot.max(plant.state.i.iq - 1.0);
     }
     assert!(

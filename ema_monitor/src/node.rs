@@ -386,7 +386,7 @@ pub fn run(args: &[String]) -> Result<(), NodeError> {
         np.source.clone()
     };
     let monitor = Monitor {
-        checks: RefCell::new(Checks::new(&model, &np)),
+        checks: RefCell::new(Checks::new(model, np)),
         diagnostics: RefCell::new(Diagnostics::new(
             &node_name,
             &np.hardware_id,

@@ -197,7 +197,7 @@ pub fn apply_osm_filter(p: &ModelParams, value: &str) -> Result<ModelParams, Key
             return Err(bad(
                 KEY,
                 value,
-                &format!("the {what} must be finite and > 0"),
+                format!("the {what} must be finite and > 0"),
             ));
         }
         Ok(f)
