@@ -195,9 +195,11 @@ def test_ok_symptom_then_confirmation_after_its_persistence(actuator, ros):
         assert values(entries["over_current"])["counter_limit"] == str(OVER_CURRENT_COUNT)
 
         # Over-current symptom from stamp t1 on: WARN first, confirmed once the
-        # symptom time reaches count x Ts. Each sample's symptom counts for the
-        # interval that ends at it, so the confirming sample is stamped
-        # t1 + persistence - PERIOD.
+        # symptom time reaches count x Ts. An interval longer than Ts counts the
+        # symptom time of the value taken as linear between its two samples
+        # (docs/ros.md, "Time"): the interval ending at t1 (iq 1 -> 6 A across
+        # the 4.4 A limit) counts (6 - 4.4)/(6 - 1) of a period, every later
+        # one a whole period.
         persistence = OVER_CURRENT_COUNT * TS
         actuator.iq = 6.0
         t1_ns = actuator.stamp_ns(actuator.k + 1)
@@ -213,7 +215,9 @@ def test_ok_symptom_then_confirmation_after_its_persistence(actuator, ros):
         after = (s.sec * 1_000_000_000 + s.nanosec - t1_ns) * 1e-9
         print(f"\nconfirmed {after * 1e3:.3f} ms after the first symptom sample "
               f"(persistence {persistence * 1e3:.1f} ms, period {PERIOD * 1e3:.1f} ms)")
-        assert after == pytest.approx(persistence - PERIOD, abs=1e-9)
+        first_part = (6.0 - 4.4) / (6.0 - 1.0) * PERIOD
+        expected = math.ceil((persistence - first_part) / PERIOD - 1e-9) * PERIOD
+        assert after == pytest.approx(expected, abs=1e-9)
         array = actuator.run_until(
             diag, lambda a: level(statuses(a, "ema_monitor: ")["over_current"]) == ERROR, 5.0, "ERROR diagnostics")
         entries = statuses(array, "ema_monitor: ")

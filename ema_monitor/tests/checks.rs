@@ -112,17 +112,33 @@ fn healthy_symptom_confirmation_in_source_time() {
     }
     // The counter counts from the second period on (the first has no dt).
     assert_eq!(f.levels(), vec![OK; 6]);
-    // Over-current: 4.4 A, 50 samples of Ts = 5 ms of symptom time = 5 periods.
+    // Over-current: 4.4 A, 50 samples of Ts = 5 ms of symptom time. The
+    // period in which iq rises 1 → 5 A counts the part past 4.4 A of the
+    // linear rise, (5 − 4.4)/(5 − 1) of 1 ms = 1.5 samples; every later
+    // period 10 samples: 1.5, 11.5, …, 41.5 in five periods, and the
+    // sixth confirms (51.5 ≥ 50), where a whole first period would have
+    // confirmed in the fifth.
     let count = f.checks.states()[1].counter_limit;
     assert_eq!(count, 50);
-    let periods = (f64::from(count) * 1e-4 / 1e-3).round() as usize;
-    for k in 1..periods {
+    let first_part = (5.0 - 4.4) / (5.0 - 1.0) * 10.0; // samples of Ts
+    let mut k = 0;
+    loop {
+        let elapsed = first_part + 10.0 * f64::from(k);
+        if elapsed >= f64::from(count) {
+            break;
+        }
         assert_eq!(f.period(5.0), None, "confirmed too early at period {k}");
         let s = &f.checks.states()[1];
         assert_eq!(monitor_level(s), WARN);
         assert!(s.symptom && !s.confirmed);
-        assert_eq!(s.counter, (k as u32) * 10, "counter in samples of Ts");
+        assert_eq!(
+            s.counter,
+            elapsed.floor() as u32,
+            "counter in samples of Ts"
+        );
+        k += 1;
     }
+    assert_eq!(k, 5, "five periods below the count");
     assert_eq!(f.period(5.0), Some(MonitorId::OverCurrent));
     let d = f.checks.detection().unwrap();
     assert_eq!(d.stamp_ns, f.ns);
@@ -366,10 +382,6 @@ fn hardover_agrees_with_the_twins_mon_lane() {
 /// the limit): the twin's MON lane confirms nothing, and the node's d-axis
 /// command residual `[A24]` (its 1 kHz trapezoid of the 10 kHz law, on the
 /// applied voltages) stays below half its threshold and never confirms.
-///
-/// (The node's `over_current`, fed the COM lane's `iq` once per ms, does
-/// confirm on most of these steps while the twin's 10 kHz counter peaks at
-/// about half its limit: a limit of the 1 kHz topics, docs/analyses.md.)
 #[test]
 fn a_load_step_keeps_the_d_axis_residual_low_in_the_node_as_in_the_twin() {
     for seed in 1u64..=4 {
@@ -413,4 +425,53 @@ fn a_load_step_keeps_the_d_axis_residual_low_in_the_node_as_in_the_twin() {
             "seed {seed}: node residual peak {peak} V"
         );
     }
+}
+
+/// The same nominal load steps, every monitor: what the twin's 10 kHz MON
+/// lane does not confirm, the node on the 1 kHz topics does not confirm
+/// either. The speed loop's ringing after the step takes the COM lane's
+/// `|iq|` above `Iqmax` for fractions of a millisecond; the node sees one
+/// sample of it per ms and must count the time the symptom lasted, not a
+/// whole period per sample above the limit.
+#[test]
+fn a_load_step_confirms_nothing_in_the_node_when_the_twin_confirms_nothing() {
+    let mut peaks = Vec::new();
+    for seed in 1u64..=8 {
+        let mut p = ModelParams::default();
+        p.initial.theta_o = 0.14;
+        p.sim.seed = seed;
+        p.sensors.profile = ema_model::params::SensorProfile::Table1;
+        p.load.random_enabled = true;
+        let mut twin = Twin::new(p.clone()).unwrap();
+        let mut node = Mirror::new(&p);
+        let (mut twin_peak, mut node_peak) = (0u32, 0u32);
+        while twin.time() < 1.5 {
+            if (twin.time() - 0.5).abs() < 0.5 * p.sim.ts {
+                twin.set_load_extra(100.0).unwrap();
+            }
+            let s = *twin.step();
+            let d = node.feed(&s);
+            let oc = |m: &[ema_model::mon::MonitorState]| {
+                m.iter()
+                    .find(|m| m.id == MonitorId::OverCurrent)
+                    .map_or(0, |m| m.counter)
+            };
+            twin_peak = twin_peak.max(oc(twin.monitors().states()));
+            node_peak = node_peak.max(oc(node.checks.states()));
+            assert!(
+                d.is_none(),
+                "seed {seed}: the node confirmed {d:?} at {} s (over_current counter: twin peak {twin_peak}, node {node_peak})",
+                s.t
+            );
+        }
+        assert!(
+            twin.monitors().confirmed_names().is_empty(),
+            "seed {seed}: the twin confirmed {:?}",
+            twin.monitors().confirmed_names()
+        );
+        peaks.push((seed, twin_peak, node_peak));
+    }
+    // The step does drive |iq| past the limit: both counters moved.
+    assert!(peaks.iter().any(|&(_, t, n)| t > 0 && n > 0), "{peaks:?}");
+    println!("over_current counter peaks (seed, twin, node): {peaks:?}");
 }

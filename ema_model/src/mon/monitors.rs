@@ -304,12 +304,13 @@ impl MonitorBank {
                     st.stale = false;
                     st.value = v;
                     st.symptom = v > st.limit;
-                    if pe.update(st.symptom, dt_ns) && self.first.is_none() {
+                    if pe.update_value(v, st.limit, dt_ns) && self.first.is_none() {
                         self.first = Some(st.id);
                         newly_first = Some(st.id);
                     }
                 }
                 None => {
+                    pe.forget();
                     st.stale = true;
                     st.value = f64::NAN;
                     st.symptom = false;

@@ -2,6 +2,23 @@
 //! the same code serves the 10 kHz MON lane (every sample adds `Ts`) and
 //! the topic-rate monitor node (each update adds the real interval):
 //! the counter in samples is `elapsed / Ts`.
+//!
+//! An update that spans more than one `Ts` (the monitor node at topic rate)
+//! counts the symptom time *within* the interval: the monitored value is
+//! taken as linear between the interval's two samples `v0`, `v1`, so the
+//! symptom `v > L` holds for
+//!
+//! ```text
+//! t_up = dt                                  if v0 > L and v1 > L
+//!      = 0                                   if v0 ≤ L and v1 ≤ L
+//!      = dt · (max(v0, v1) − L) / |v1 − v0|   otherwise
+//! ```
+//!
+//! and lapses for `dt − t_up`, in the order the crossing gives (a rising
+//! value lapses first, a falling one holds first). A short excursion seen in
+//! one 1 ms sample then counts for the part of the period it lasted, as the
+//! 10 kHz MON lane counts it, rather than for the whole period. Within one
+//! `Ts` (the MON lane itself) every sample counts for its interval as before.
 
 use crate::params::PersistenceRule;
 
@@ -14,6 +31,9 @@ pub struct Persistence {
     limit_ns: u64,
     acc_ns: u64,
     confirmed: bool,
+    /// The previous sample's value (NaN: none since the start, a reset or
+    /// a stale input) [the monitor's unit].
+    last: f64,
 }
 
 impl Persistence {
@@ -26,6 +46,7 @@ impl Persistence {
             limit_ns: count as u64 * ts_ns.max(1),
             acc_ns: 0,
             confirmed: false,
+            last: f64::NAN,
         }
     }
 
@@ -49,6 +70,32 @@ impl Persistence {
         false
     }
 
+    /// One update over `dt_ns` [ns] ending with the value `v1`, symptom
+    /// `v1 > limit`; over an interval longer than `Ts` that follows a
+    /// sample, the symptom time is interpolated from that sample's value
+    /// to `v1` (module doc). Returns true when this update confirms.
+    #[inline]
+    pub fn update_value(&mut self, v1: f64, limit: f64, dt_ns: u64) -> bool {
+        let v0 = std::mem::replace(&mut self.last, v1);
+        if dt_ns <= self.ts_ns || !v0.is_finite() {
+            return self.update(v1 > limit, dt_ns);
+        }
+        let (a0, a1) = (v0 > limit, v1 > limit);
+        if a0 == a1 {
+            return self.update(a1, dt_ns);
+        }
+        let frac = ((v0.max(v1) - limit) / (v1 - v0).abs()).clamp(0.0, 1.0);
+        let up_ns = ((dt_ns as f64) * frac).round() as u64;
+        let down_ns = dt_ns - up_ns.min(dt_ns);
+        if a1 {
+            // Rising: below the limit first, then above it.
+            self.update(false, down_ns) | self.update(true, up_ns)
+        } else {
+            // Falling: above first (a confirmation there counts), then below.
+            self.update(true, up_ns) | self.update(false, down_ns)
+        }
+    }
+
     /// Counter in samples of `Ts`: `⌊elapsed / Ts⌋` (by a float product:
     /// the +0.5 ns keeps exact multiples exact; no 64-bit division in the
     /// 10 kHz loop).
@@ -70,10 +117,17 @@ impl Persistence {
         self.confirmed
     }
 
+    /// Forgets the previous sample (its input went stale): the next
+    /// interval is not interpolated.
+    pub fn forget(&mut self) {
+        self.last = f64::NAN;
+    }
+
     /// Clears counter and latch.
     pub fn reset(&mut self) {
         self.acc_ns = 0;
         self.confirmed = false;
+        self.last = f64::NAN;
     }
 }
 
@@ -93,6 +147,43 @@ mod tests {
         assert!(p.confirmed());
         assert!(!p.update(false, 100));
         assert!(p.confirmed(), "latched");
+    }
+
+    #[test]
+    fn an_interval_longer_than_ts_counts_the_interpolated_symptom_time() {
+        // Ts = 100 ns, 10 samples to confirm; updates of 1000 ns.
+        let mut p = Persistence::new(PersistenceRule::UpDown, 10, 100);
+        assert!(!p.update_value(1.0, 4.4, 1000), "no previous sample");
+        // 1 → 6 across the limit 4.4: above for (6 − 4.4)/5 of the interval.
+        assert!(!p.update_value(6.0, 4.4, 1000));
+        assert_eq!(p.counter(), 3, "320 ns of symptom");
+        // Falling 6 → 1: 320 ns up (640), then 680 ns down (0).
+        assert!(!p.update_value(1.0, 4.4, 1000));
+        assert_eq!(p.counter(), 0);
+        // Wholly above: the whole interval, and a confirmation.
+        p.update_value(6.0, 4.4, 1000);
+        assert!(p.update_value(6.0, 4.4, 1000));
+        // After a stale input, or over one Ts: the plain rule.
+        let mut q = Persistence::new(PersistenceRule::UpDown, 10, 100);
+        q.update_value(1.0, 4.4, 1000);
+        q.forget();
+        q.update_value(6.0, 4.4, 1000);
+        assert_eq!(q.counter(), 10);
+        let mut r = Persistence::new(PersistenceRule::UpDown, 10, 100);
+        r.update_value(1.0, 4.4, 100);
+        r.update_value(6.0, 4.4, 100);
+        assert_eq!(r.counter(), 1);
+    }
+
+    #[test]
+    fn a_falling_interval_confirms_on_its_symptom_part() {
+        let mut p = Persistence::new(PersistenceRule::Reset, 10, 100);
+        for _ in 0..9 {
+            p.update_value(6.0, 4.4, 100);
+        }
+        // 900 ns accumulated; 6 → 1 holds 320 ns first: confirmed, latched.
+        assert!(p.update_value(1.0, 4.4, 1000));
+        assert!(p.confirmed());
     }
 
     #[test]

@@ -177,6 +177,26 @@ pub fn text(v: &Value, key: &str) -> String {
     }
 }
 
+/// A `{name: count}` object as "name count, …", largest count first
+/// (ties by name), `—` when missing.
+pub fn counts(v: &Value, key: &str) -> String {
+    let Some(Value::Object(m)) = v.get(key) else {
+        return "—".into();
+    };
+    let mut c: Vec<(&str, u64)> = m
+        .iter()
+        .filter_map(|(k, n)| n.as_u64().map(|n| (k.as_str(), n)))
+        .collect();
+    c.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(b.0)));
+    if c.is_empty() {
+        return "none".into();
+    }
+    c.iter()
+        .map(|(k, n)| format!("{k} {n}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
 /// Runs `report`.
 pub fn run(a: &Args) -> Result<(), OfflineError> {
     if a.common.json {

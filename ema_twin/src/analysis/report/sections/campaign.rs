@@ -1,7 +1,7 @@
 //! Report section: the Monte Carlo campaign and the CLI-level shard check.
 
 use super::cmd_block;
-use crate::analysis::report::{num, text, Ctx};
+use crate::analysis::report::{counts, num, text, Ctx};
 use serde_json::Value;
 use std::fmt::Write as _;
 
@@ -57,15 +57,14 @@ pub fn montecarlo(ctx: &mut Ctx) {
                 let st = |k: &str, q: &str, sc: f64| {
                     s.get(k).map(|x| num(x, q, sc, 1)).unwrap_or("—".into())
                 };
-                let _ =
-                    writeln!(
+                let _ = writeln!(
                     t,
                     "| {} | {} | {} | {} | {} | {} / {} / {} / {} | {} / {} / {} | {} / {} | {} |",
                     text(&s, "osm"),
                     num(&s, "detected", 1.0, 0),
                     num(&s, "missed", 1.0, 0),
                     num(&s, "missed_hazardous", 1.0, 0),
-                    s.get("first_monitor").map(|x| x.to_string()).unwrap_or_default(),
+                    counts(&s, "first_monitor"),
                     st("t_fd", "p05", 1e3),
                     st("t_fd", "p50", 1e3),
                     st("t_fd", "p95", 1e3),
@@ -75,7 +74,7 @@ pub fn montecarlo(ctx: &mut Ctx) {
                     st("dev_max", "max", 1e3),
                     num(&s, "false_alarms", 1.0, 0),
                     num(&s, "holds", 1.0, 0),
-                    s.get("false_alarm_monitors").map(|x| x.to_string()).unwrap_or_default(),
+                    counts(&s, "false_alarm_monitors"),
                 );
             }
             let bench: Vec<&str> = r
@@ -129,9 +128,7 @@ pub fn montecarlo(ctx: &mut Ctx) {
                     num(&s, "detected", 1.0, 0),
                     num(&s, "missed", 1.0, 0),
                     num(&s, "missed_hazardous", 1.0, 0),
-                    s.get("first_monitor")
-                        .map(|x| x.to_string())
-                        .unwrap_or_default(),
+                    counts(&s, "first_monitor"),
                     st("p95"),
                     st("max"),
                 );
@@ -143,7 +140,8 @@ pub fn montecarlo(ctx: &mut Ctx) {
     }
     ctx.push(
         "**Assumptions.** Everything here depends on the monitor thresholds and counters \
-         `[A15]`, the persistence rule `[A14]`, the OSM filter `[A17]`, the sensor error model \
+         `[A15]`, the persistence rule `[A14]`, the OSM filter `[A17]`, the monitor set `[A20]`–`[A24]` \
+         (the d-axis command monitor `[A24]` is silent on commands at the voltage limit), the sensor error model \
          `[A10]` (the phase-current sensors clip at ±10 A: a large random `vd` drives the \
          currents past the range, and the clipped phases then trip the currents-consistency \
          monitor), the random-load model `[A8]`, the voltage limit `[A18]` and the choice of the \

@@ -8,7 +8,7 @@ use std::fmt::Write as _;
 
 /// Virtual identification (identify).
 pub fn identify(ctx: &mut Ctx) {
-    ctx.push("## 4. Virtual identification (the paper's §2.3 tests 1–5)\n\n");
+    ctx.push("## 4. Virtual identification (the paper's §2.3 tests 1–5 and test 6 of ours)\n\n");
     for sensors in ["ideal", "quantised", "table1"] {
         let (path, link) = ctx.fig(&format!("identify_{sensors}.png"));
         let r = ctx.run(&["identify", "--sensors", sensors, "--plot", &path]);

@@ -4,7 +4,7 @@
 //! the monitor that confirms first), on one paired campaign.
 
 use super::cmd_block;
-use crate::analysis::report::{num, text, Ctx};
+use crate::analysis::report::{counts, num, text, Ctx};
 use crate::plots::{self, Panel, Series};
 use serde_json::Value;
 use std::fmt::Write as _;
@@ -76,9 +76,7 @@ pub fn tradeoff(ctx: &mut Ctx) {
             stat(s, "dev_max", "p95") * 1e3,
             num(s, "missed", 1.0, 0),
             num(s, "missed_hazardous", 1.0, 0),
-            s.get("first_monitor")
-                .map(|x| x.to_string())
-                .unwrap_or_default(),
+            counts(s, "first_monitor"),
         );
     }
     let (path, link) = ctx.fig("monitor_tradeoff.png");
