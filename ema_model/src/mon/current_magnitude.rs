@@ -26,7 +26,9 @@ pub fn current_magnitude(i_abc: &[f64; 3]) -> f64 {
     let [ia, ib, ic] = *i_abc;
     let i_alpha = (2.0 / 3.0) * (ia - 0.5 * (ib + ic));
     let i_beta = (ib - ic) * INV_SQRT3;
-    i_alpha.hypot(i_beta)
+    // √(α² + β²), not `hypot`: currents are far from overflow, and libm's
+    // hypot costs more than the rest of the monitor.
+    (i_alpha * i_alpha + i_beta * i_beta).sqrt()
 }
 
 #[cfg(test)]

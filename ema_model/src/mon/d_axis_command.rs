@@ -74,11 +74,14 @@ pub struct DAxisReplica {
     ki: f64,
     /// `Umax − m` of the current PI [V].
     u_max: f64,
-    /// `Vdc/√3 − m` when the vector limit applies [V] (∞ otherwise).
-    v_max: f64,
+    /// `(Vdc/√3 − m)²` when the vector limit applies [V²] (∞ otherwise).
+    v_max_sq: f64,
     /// `1/τ_d` [1/s].
     inv_tau: f64,
-    prev: Option<DCommand>,
+    /// `e^{−dt/τ_d}` for the last `dt` (`dt` [s], decay).
+    decay: (f64, f64),
+    /// The previous command and whether the law was silent on it.
+    prev: Option<(DCommand, bool)>,
     /// Accumulated residual `z` [V].
     z: f64,
 }
@@ -93,8 +96,9 @@ impl DAxisReplica {
             kp,
             ki,
             u_max: u_max - margin,
-            v_max: v_max - margin,
+            v_max_sq: (v_max - margin).max(0.0).powi(2),
             inv_tau: 1.0 / tau,
+            decay: (f64::NAN, f64::NAN),
             prev: None,
             z: 0.0,
         }
@@ -104,24 +108,27 @@ impl DAxisReplica {
     /// off, or the command is on the voltage limit.
     fn silent(&self, c: &DCommand) -> bool {
         let v = &c.v;
-        !v.enabled || v.vd.abs() >= self.u_max || v.vd.hypot(v.vq) >= self.v_max
+        !v.enabled || v.vd.abs() >= self.u_max || v.vd * v.vd + v.vq * v.vq >= self.v_max_sq
     }
 
     /// One interval of `dt` [s] ending with the command `cmd`. Returns
     /// `|z|` [V].
     #[inline]
     pub fn step(&mut self, cmd: DCommand, dt: f64) -> f64 {
-        let decay = (-dt * self.inv_tau).exp();
+        if dt != self.decay.0 {
+            self.decay = (dt, (-dt * self.inv_tau).exp());
+        }
+        let silent = self.silent(&cmd);
         let r = match self.prev {
-            Some(a) if !(self.silent(&a) || self.silent(&cmd)) => {
+            Some((a, false)) if !silent => {
                 let b = cmd;
                 let (e0, e1) = (-a.id, -b.id);
                 (b.v.vd - a.v.vd) - self.kp * (e1 - e0) - self.ki * dt * 0.5 * (e0 + e1)
             }
             _ => 0.0,
         };
-        self.z = self.z * decay + r;
-        self.prev = Some(cmd);
+        self.z = self.z * self.decay.1 + r;
+        self.prev = Some((cmd, silent));
         self.z.abs()
     }
 
