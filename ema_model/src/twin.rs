@@ -248,11 +248,6 @@ impl Twin {
         &self.plant
     }
 
-    /// Mutable plant state, for verification set-ups (energy, free response).
-    pub fn plant_state_mut(&mut self) -> &mut PlantState {
-        &mut self.plant.state
-    }
-
     /// Current raw flap command [rad].
     pub fn flap_cmd(&self) -> f64 {
         self.cmd

@@ -5,24 +5,6 @@
 use super::{ModelParams, ParamError};
 use serde_yaml::{Mapping, Value};
 
-/// Where a set of parameters came from (for error messages).
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub enum ParamSource {
-    /// The embedded default file.
-    Embedded,
-    /// A file on disk.
-    File(String),
-}
-
-impl std::fmt::Display for ParamSource {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            ParamSource::Embedded => write!(f, "embedded default parameters"),
-            ParamSource::File(p) => write!(f, "{p}"),
-        }
-    }
-}
-
 /// Extracts the `ros__parameters` mapping of `node_name` from a ROS 2
 /// parameter file. A `/**` wildcard entry is accepted too (its parameters
 /// come first; the node's own entry overrides them).

@@ -11,7 +11,7 @@ mod file;
 mod groups;
 mod validate;
 
-pub use file::{apply_override, merge, parse_scalar, ros_parameters, ParamSource};
+pub use file::{apply_override, merge, parse_scalar, ros_parameters};
 pub use groups::*;
 pub use validate::ParamError;
 
@@ -73,14 +73,5 @@ impl ModelParams {
     pub fn k_s(&self, theta_o: f64) -> f64 {
         let d = &self.drivetrain;
         crate::plant::drivetrain::stiffness(theta_o, d.k_s_min, d.gamma_k, d.theta_o_max)
-    }
-
-    /// Largest voltage the inverter can apply on one axis [V]:
-    /// `Vdc` with the per-axis limit, `Vdc/√3` with the vector limit `[A18]`.
-    pub fn v_max_axis(&self) -> f64 {
-        match self.inverter.voltage_limit {
-            VoltageLimit::PerAxis => self.inverter.v_dc,
-            VoltageLimit::Vector => self.inverter.v_dc / 3f64.sqrt(),
-        }
     }
 }
