@@ -24,12 +24,20 @@ pub fn dead_zone(x: f64, a: f64) -> f64 {
 /// stroke `|θo| > θomax` [rad]; `gamma_k` in N·m/rad³.
 #[inline]
 pub fn stiffness(theta_o: f64, k_s_min: f64, gamma_k: f64, theta_o_max: f64) -> f64 {
+    stiffness_sq(theta_o, k_s_min, gamma_k, theta_o_max * theta_o_max)
+}
+
+/// The same law [`stiffness`] with the stroke given squared,
+/// `theta_o_max2 = θomax²` [rad²] (the plant precomputes it):
+/// `ks(θo) = ksmin + γk (θomax² − θo²)` [N·m/rad] for `θo² < θomax²`,
+/// else `ksmin`.
+#[inline]
+pub fn stiffness_sq(theta_o: f64, k_s_min: f64, gamma_k: f64, theta_o_max2: f64) -> f64 {
     let x2 = theta_o * theta_o;
-    let m2 = theta_o_max * theta_o_max;
-    if x2 >= m2 {
+    if x2 >= theta_o_max2 {
         k_s_min
     } else {
-        k_s_min + gamma_k * (m2 - x2)
+        k_s_min + gamma_k * (theta_o_max2 - x2)
     }
 }
 

@@ -371,12 +371,7 @@ impl Plant {
 
         // Shaft torque at mid positions, contact damping at start speeds.
         let delta = thm * c.inv_tau - tho;
-        let x2 = tho * tho;
-        let k_s = if x2 >= c.theta_o_max2 {
-            c.k_s_min
-        } else {
-            c.k_s_min + c.gamma_k * (c.theta_o_max2 - x2)
-        };
+        let k_s = drivetrain::stiffness_sq(tho, c.k_s_min, c.gamma_k, c.theta_o_max2);
         let t_shaft = drivetrain::shaft_torque(
             delta,
             s.omega_m * c.inv_tau - s.omega_o,
