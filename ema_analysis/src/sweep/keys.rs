@@ -3,7 +3,7 @@
 //! the parameter file (`monitors.osm_threshold`), checked against the real
 //! parameter tree so that an unknown name is refused before anything runs.
 
-use ema_model::params::{apply_override, parse_scalar, OsmFilter};
+use ema_model::params::{apply_override, parse_scalar, OsmFilterChoice, OsmFilterChoiceError};
 use ema_model::{ModelParams, ParamError};
 use serde_yaml::{Mapping, Value};
 use thiserror::Error;
@@ -175,24 +175,20 @@ pub fn apply(p: &ModelParams, key: &ParamKey, value: &str) -> Result<ModelParams
     }
 }
 
-/// `none` (the literal OSM), `default` (low-pass at the built-in default
-/// cut-off), a cut-off in Hz (finite, > 0), `default:W` (the default set
-/// with the runaway speed `ω_r = W` rad/s), `sustained:E` (the default set
-/// with the sustained-deviation threshold `e_s = E` rad `[A23]`) or
-/// `dcommand:V` (the default set with the d-axis command threshold `V_d = V`
-/// volts `[A24]`).
+/// `none` (the literal OSM), `default` (the project's set at the built-in
+/// default cut-off), a cut-off in Hz (finite, > 0) — these three are an
+/// [`OsmFilterChoice`] — or a sweep variant of the default set:
+/// `default:W` (the runaway speed `ω_r = W` rad/s), `sustained:E` (the
+/// sustained-deviation threshold `e_s = E` rad `[A23]`) or `dcommand:V`
+/// (the d-axis command threshold `V_d = V` volts `[A24]`).
 pub fn apply_osm_filter(p: &ModelParams, value: &str) -> Result<ModelParams, KeyError> {
     const KEY: &str = "monitors.osm_filter";
+    const EXPECTED: &str = "expected none, default, a cut-off in Hz, default:W (W in rad/s), \
+                            sustained:E (E in rad) or dcommand:V (V in volts)";
     let mut q = p.clone();
     let d = ModelParams::default().monitors;
     let positive = |s: &str, what: &str| -> Result<f64, KeyError> {
-        let f: f64 = s.parse().map_err(|_| {
-            bad(
-                KEY,
-                value,
-                "expected none, default, a cut-off in Hz, default:W (W in rad/s), sustained:E (E in rad) or dcommand:V (V in volts)",
-            )
-        })?;
+        let f: f64 = s.parse().map_err(|_| bad(KEY, value, EXPECTED))?;
         if !(f.is_finite() && f > 0.0) {
             return Err(bad(
                 KEY,
@@ -202,33 +198,22 @@ pub fn apply_osm_filter(p: &ModelParams, value: &str) -> Result<ModelParams, Key
         }
         Ok(f)
     };
-    match value.trim() {
-        "none" => q.monitors.osm_filter = OsmFilter::None,
-        "default" => {
-            q.monitors.osm_filter = OsmFilter::Extended;
-            q.monitors.osm_filter_hz = d.osm_filter_hz;
-        }
-        v if v.starts_with("default:") => {
-            q.monitors.osm_filter = OsmFilter::Extended;
-            q.monitors.osm_filter_hz = d.osm_filter_hz;
-            q.monitors.runaway_speed = positive(&v["default:".len()..], "runaway speed")?;
-        }
-        v if v.starts_with("dcommand:") => {
-            q.monitors.osm_filter = OsmFilter::Extended;
-            q.monitors.osm_filter_hz = d.osm_filter_hz;
-            q.monitors.d_command_threshold =
-                positive(&v["dcommand:".len()..], "d-axis command threshold")?;
-        }
-        v if v.starts_with("sustained:") => {
-            q.monitors.osm_filter = OsmFilter::Extended;
-            q.monitors.osm_filter_hz = d.osm_filter_hz;
-            q.monitors.sustained_threshold =
-                positive(&v["sustained:".len()..], "sustained-deviation threshold")?;
-        }
-        hz => {
-            q.monitors.osm_filter = OsmFilter::Lowpass;
-            q.monitors.osm_filter_hz = positive(hz, "cut-off")?;
-        }
+    let v = value.trim();
+    if let Some(w) = v.strip_prefix("default:") {
+        OsmFilterChoice::Default.apply(&mut q.monitors, &d);
+        q.monitors.runaway_speed = positive(w, "runaway speed")?;
+    } else if let Some(x) = v.strip_prefix("dcommand:") {
+        OsmFilterChoice::Default.apply(&mut q.monitors, &d);
+        q.monitors.d_command_threshold = positive(x, "d-axis command threshold")?;
+    } else if let Some(e) = v.strip_prefix("sustained:") {
+        OsmFilterChoice::Default.apply(&mut q.monitors, &d);
+        q.monitors.sustained_threshold = positive(e, "sustained-deviation threshold")?;
+    } else {
+        let choice: OsmFilterChoice = v.parse().map_err(|e| match e {
+            OsmFilterChoiceError::Unknown => bad(KEY, value, EXPECTED),
+            OsmFilterChoiceError::CutOff => bad(KEY, value, e.to_string()),
+        })?;
+        choice.apply(&mut q.monitors, &d);
     }
     q.validate().map_err(|source| KeyError::Invalid {
         key: KEY.into(),
@@ -247,6 +232,7 @@ pub fn numeric(value: &str) -> Option<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use ema_model::params::OsmFilter;
 
     #[test]
     fn aliases_and_dotted_keys_resolve() {
@@ -284,5 +270,34 @@ mod tests {
         );
         assert_eq!(apply(&p, &osm, "2").unwrap().monitors.osm_filter_hz, 2.0);
         assert!(apply(&p, &osm, "-1").is_err());
+    }
+
+    #[test]
+    fn osm_filter_spellings_and_messages() {
+        let p = ModelParams::default();
+        let d = &p.monitors;
+        let ok = |v: &str| apply_osm_filter(&p, v).unwrap().monitors;
+        assert_eq!(ok("default").osm_filter, OsmFilter::Extended);
+        assert_eq!(ok("default").osm_filter_hz, d.osm_filter_hz);
+        assert_eq!(ok(" 0.5 ").osm_filter, OsmFilter::Lowpass);
+        assert_eq!(ok("default:40").runaway_speed, 40.0);
+        assert_eq!(ok("sustained:0.02").sustained_threshold, 0.02);
+        assert_eq!(ok("dcommand:12").d_command_threshold, 12.0);
+        let msg = |v: &str| apply_osm_filter(&p, v).unwrap_err().to_string();
+        let expected = "expected none, default, a cut-off in Hz, default:W (W in rad/s), \
+                        sustained:E (E in rad) or dcommand:V (V in volts)";
+        assert_eq!(
+            msg("lowpass"),
+            format!("parameter `monitors.osm_filter`: value `lowpass` refused: {expected}")
+        );
+        assert!(msg("default:x").ends_with(expected));
+        assert!(msg("-1").ends_with("refused: the cut-off must be finite and > 0"));
+        assert!(msg("nan").ends_with("the cut-off must be finite and > 0"));
+        assert!(msg("default:0").ends_with("the runaway speed must be finite and > 0"));
+        assert!(msg("sustained:-1")
+            .ends_with("the sustained-deviation threshold must be finite and > 0"));
+        assert!(
+            msg("dcommand:inf").ends_with("the d-axis command threshold must be finite and > 0")
+        );
     }
 }

@@ -9,10 +9,12 @@
 
 mod file;
 mod groups;
+mod osm_choice;
 mod validate;
 
 pub use file::{apply_override, merge, parse_scalar, ros_parameters};
 pub use groups::*;
+pub use osm_choice::{OsmFilterChoice, OsmFilterChoiceError};
 pub use validate::ParamError;
 
 use serde::{Deserialize, Serialize};

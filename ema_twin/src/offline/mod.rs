@@ -98,8 +98,9 @@ pub fn apply_transient_args(p: &mut ModelParams, a: &TransientArgs) -> Result<()
     Ok(())
 }
 
-/// The monitor set of `--osm-filter` (`none`, `default`, a cut-off in Hz,
-/// `default:W`; see `ema_analysis::sweep::keys::apply_osm_filter`).
+/// The monitor set of `--osm-filter` (`none`, `default`, a cut-off in Hz:
+/// an `ema_model::params::OsmFilterChoice`; `default:W`, `sustained:E`,
+/// `dcommand:V`: see `ema_analysis::sweep::keys::apply_osm_filter`).
 pub fn apply_osm_filter(p: &mut ModelParams, f: &str) -> Result<(), OfflineError> {
     *p = ema_analysis::sweep::keys::apply_osm_filter(p, f).map_err(|e| OfflineError::Option {
         option: "--osm-filter",
