@@ -7,72 +7,29 @@
 //! the literal set.
 
 mod common;
+use common::Peak;
 use ema_model::mon::MonitorId;
-use ema_model::params::{HardoverMode, OsmFilter, SensorProfile, VoltageLimit};
-use ema_model::scenarios::{
-    no_progress, run_hold_with, run_transient, HoldLoads, LoadStep, SampleHook,
-};
+use ema_model::params::{HardoverMode, SensorProfile, VoltageLimit};
+use ema_model::scenarios::{no_progress, run_hold_with, run_transient, HoldLoads, LoadStep};
 use ema_model::{ModelParams, Twin};
-use std::f64::consts::TAU;
-
-/// Sensor `profile` with errors drawn from `seed`, harmonic phases from
-/// `phase`, the Table 2 random part on.
-fn nominal(profile: SensorProfile, seed: u64, phase: f64) -> ModelParams {
-    let mut p = common::defaults();
-    p.sim.seed = seed;
-    p.sensors.profile = profile;
-    p.load.random_enabled = true;
-    for (j, ph) in p.load.harmonic_phases.iter_mut().enumerate() {
-        *ph = (phase * (j as f64 + 1.0)).rem_euclid(TAU);
-    }
-    p
-}
-
-/// Largest `[A24]` residual over a run [V].
-#[derive(Default)]
-struct Peak(f64);
-
-impl Peak {
-    fn see(&mut self, twin: &Twin) {
-        let s = twin
-            .monitors()
-            .state(MonitorId::DAxisCommand)
-            .expect("in the default set");
-        if !s.stale {
-            self.0 = self.0.max(s.value);
-        }
-    }
-}
-
-impl SampleHook for Peak {
-    fn after_sample(&mut self, twin: &Twin) {
-        self.see(twin);
-    }
-}
 
 #[test]
 fn it_is_in_the_default_set_only() {
-    let p = common::defaults();
-    let tw = Twin::new(p.clone()).unwrap();
-    let s = tw.monitors().state(MonitorId::DAxisCommand).unwrap();
-    assert_eq!(s.limit, p.monitors.d_command_threshold);
-    assert_eq!(s.counter_limit, p.monitors.d_command_count);
-    assert_eq!(
-        MonitorId::from_name("d_axis_command"),
-        Some(MonitorId::DAxisCommand)
+    let m = common::defaults().monitors;
+    common::assert_in_default_set_only(
+        MonitorId::DAxisCommand,
+        "d_axis_command",
+        m.d_command_threshold,
+        m.d_command_count,
     );
-    for f in [OsmFilter::None, OsmFilter::Lowpass] {
-        let mut q = p.clone();
-        q.monitors.osm_filter = f;
-        let tw = Twin::new(q).unwrap();
-        assert!(tw.monitors().state(MonitorId::DAxisCommand).is_none());
-    }
 }
 
 /// Runs a 2 s loaded hold (step at 0.5 s); asserts that nothing confirms
-/// and that the residual stayed below half its threshold.
+/// and that the residual stayed below half its threshold. Prints the peak
+/// (`cargo test --release -p ema_model --test monitors_d_axis --
+/// --nocapture`: the nominal envelope docs/analyses.md quotes).
 fn assert_quiet(p: &ModelParams, step: Option<f64>, what: &str) {
-    let mut peak = Peak::default();
+    let mut peak = Peak::of(MonitorId::DAxisCommand);
     let step = step.map(|torque| LoadStep { at: 0.5, torque });
     let r = run_hold_with(p, HoldLoads::Table2, 2.0, step, &mut peak, &mut no_progress).unwrap();
     assert!(
@@ -80,13 +37,14 @@ fn assert_quiet(p: &ModelParams, step: Option<f64>, what: &str) {
         "{what}: {:?} at {:?} s (residual peak {} V)",
         r.confirmed,
         r.t_fd,
-        peak.0
+        peak.max
     );
     let limit = p.monitors.d_command_threshold;
+    println!("{what}: [A24] residual peak {:.3} V", peak.max);
     assert!(
-        peak.0 > 0.0 && peak.0 < 0.5 * limit,
+        peak.max > 0.0 && peak.max < 0.5 * limit,
         "{what}: residual peak {} V against V_d = {limit} V",
-        peak.0
+        peak.max
     );
 }
 
@@ -103,7 +61,7 @@ fn quiet_with_margin_in_loaded_holds_and_after_load_steps() {
     for (i, seed) in [1u64, 7, 23, 5].into_iter().enumerate() {
         for profile in profiles {
             for step in [None, Some(100.0)] {
-                let p = nominal(profile, seed, 1.3 * i as f64);
+                let p = common::nominal(profile, seed, 1.3 * i as f64);
                 assert_quiet(
                     &p,
                     step,
@@ -121,11 +79,11 @@ fn quiet_with_margin_in_loaded_holds_and_after_load_steps() {
 #[test]
 fn quiet_with_the_vector_voltage_limit() {
     for seed in [2u64, 9] {
-        let mut p = nominal(SensorProfile::Table1, seed, 0.4);
+        let mut p = common::nominal(SensorProfile::Table1, seed, 0.4);
         p.inverter.voltage_limit = VoltageLimit::Vector;
         let mut twin = Twin::at(p.clone(), p.scenario.theta_o).unwrap();
         twin.set_reaction_inhibited(true);
-        let mut peak = Peak::default();
+        let mut peak = Peak::of(MonitorId::DAxisCommand);
         while twin.time() < 2.0 {
             if (twin.time() - 0.5).abs() < 0.5 * p.sim.ts {
                 twin.set_load_extra(100.0).unwrap();
@@ -134,11 +92,11 @@ fn quiet_with_the_vector_voltage_limit() {
             peak.see(&twin);
         }
         let s = twin.monitors().state(MonitorId::DAxisCommand).unwrap();
-        assert!(!s.confirmed, "seed {seed}: confirmed (peak {} V)", peak.0);
+        assert!(!s.confirmed, "seed {seed}: confirmed (peak {} V)", peak.max);
         assert!(
-            peak.0 > 0.0 && peak.0 < 0.5 * p.monitors.d_command_threshold,
+            peak.max > 0.0 && peak.max < 0.5 * p.monitors.d_command_threshold,
             "seed {seed}: residual peak {} V",
-            peak.0
+            peak.max
         );
     }
 }
@@ -146,9 +104,9 @@ fn quiet_with_the_vector_voltage_limit() {
 #[test]
 fn quiet_on_a_move_across_the_stroke_under_table2_loads() {
     // From +θomax to −θomax and back at the rate limit, Table 1 sensors.
-    let p = nominal(SensorProfile::Table1, 3, 2.2);
+    let p = common::nominal(SensorProfile::Table1, 3, 2.2);
     let mut twin = Twin::at(p.clone(), p.scenario.theta_o).unwrap();
-    let mut peak = Peak::default();
+    let mut peak = Peak::of(MonitorId::DAxisCommand);
     let theta = p.scenario.theta_o;
     let leg = 2.0 * theta / p.control.theta_rate_max + 1.0;
     for target in [-theta, theta] {
@@ -170,15 +128,15 @@ fn quiet_on_a_move_across_the_stroke_under_table2_loads() {
         twin.monitors().confirmed_names()
     );
     assert!(
-        peak.0 < 0.5 * p.monitors.d_command_threshold,
+        peak.max < 0.5 * p.monitors.d_command_threshold,
         "residual peak {} V",
-        peak.0
+        peak.max
     );
 }
 
 /// The transient of a held `(vq, vd)` from a 0.5 s settled Table 1 hold.
 fn held(seed: u64, vq: f64, vd: f64) -> ModelParams {
-    let mut p = nominal(SensorProfile::Table1, seed, 0.9);
+    let mut p = common::nominal(SensorProfile::Table1, seed, 0.9);
     p.scenario.hardover = HardoverMode::Given;
     p.scenario.vq_f = vq;
     p.scenario.vd_f = vd;

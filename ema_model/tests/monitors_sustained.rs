@@ -6,60 +6,21 @@
 //! set.
 
 mod common;
+use common::Peak;
 use ema_model::mon::MonitorId;
-use ema_model::params::{HardoverMode, OsmFilter, SensorProfile};
-use ema_model::scenarios::{
-    no_progress, run_hold_with, run_transient, HoldLoads, LoadStep, SampleHook,
-};
-use ema_model::{ModelParams, Twin};
-use std::f64::consts::TAU;
-
-/// Table 1 sensor errors drawn from `seed`, harmonic phases from `phase`,
-/// the Table 2 random part on.
-fn nominal(seed: u64, phase: f64) -> ModelParams {
-    let mut p = common::defaults();
-    p.sim.seed = seed;
-    p.sensors.profile = SensorProfile::Table1;
-    p.load.random_enabled = true;
-    for (j, ph) in p.load.harmonic_phases.iter_mut().enumerate() {
-        *ph = (phase * (j as f64 + 1.0)).rem_euclid(TAU);
-    }
-    p
-}
-
-/// Largest value of the sustained-deviation monitor over a run [rad].
-#[derive(Default)]
-struct Peak(f64);
-
-impl SampleHook for Peak {
-    fn after_sample(&mut self, twin: &Twin) {
-        let s = twin
-            .monitors()
-            .state(MonitorId::SustainedDeviation)
-            .expect("in the default set");
-        if !s.stale {
-            self.0 = self.0.max(s.value);
-        }
-    }
-}
+use ema_model::params::{HardoverMode, SensorProfile};
+use ema_model::scenarios::{no_progress, run_hold_with, run_transient, HoldLoads, LoadStep};
+use ema_model::ModelParams;
 
 #[test]
 fn it_is_in_the_default_set_only() {
-    let p = common::defaults();
-    let tw = Twin::new(p.clone()).unwrap();
-    let s = tw.monitors().state(MonitorId::SustainedDeviation).unwrap();
-    assert_eq!(s.limit, p.monitors.sustained_threshold);
-    assert_eq!(s.counter_limit, p.monitors.sustained_count);
-    assert_eq!(
-        MonitorId::from_name("sustained_deviation"),
-        Some(MonitorId::SustainedDeviation)
+    let m = common::defaults().monitors;
+    common::assert_in_default_set_only(
+        MonitorId::SustainedDeviation,
+        "sustained_deviation",
+        m.sustained_threshold,
+        m.sustained_count,
     );
-    for f in [OsmFilter::None, OsmFilter::Lowpass] {
-        let mut q = p.clone();
-        q.monitors.osm_filter = f;
-        let tw = Twin::new(q).unwrap();
-        assert!(tw.monitors().state(MonitorId::SustainedDeviation).is_none());
-    }
 }
 
 #[test]
@@ -75,9 +36,9 @@ fn quiet_in_loaded_holds_and_after_load_steps_over_seeds() {
         (11, 0.8, Some(100.0)),
     ];
     for (seed, phase, step) in cases {
-        let p = nominal(seed, phase);
+        let p = common::nominal(SensorProfile::Table1, seed, phase);
         let step = step.map(|torque| LoadStep { at: 0.5, torque });
-        let mut peak = Peak::default();
+        let mut peak = Peak::of(MonitorId::SustainedDeviation);
         let r = run_hold_with(
             &p,
             HoldLoads::Table2,
@@ -92,10 +53,10 @@ fn quiet_in_loaded_holds_and_after_load_steps_over_seeds() {
             "seed {seed}, phase {phase}, step {step:?}: {:?} at {:?} s (peak {} rad)",
             r.confirmed,
             r.t_fd,
-            peak.0
+            peak.max
         );
         // The monitor did run and saw the hold's error.
-        assert!(peak.0 > 0.0, "seed {seed}: idle");
+        assert!(peak.max > 0.0, "seed {seed}: idle");
     }
 }
 
@@ -105,7 +66,7 @@ fn quiet_in_loaded_holds_and_after_load_steps_over_seeds() {
 /// catches these within milliseconds (`monitors_d_axis.rs`), is put out of
 /// reach: this is the test of `[A23]` as the last line behind it.
 fn slow_drift(seed: u64, vq: f64, vd: f64) -> ModelParams {
-    let mut p = nominal(seed, 0.9);
+    let mut p = common::nominal(SensorProfile::Table1, seed, 0.9);
     p.monitors.d_command_threshold = 1e9;
     p.scenario.hardover = HardoverMode::Given;
     p.scenario.vq_f = vq;

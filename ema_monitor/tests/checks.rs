@@ -377,28 +377,47 @@ fn hardover_agrees_with_the_twins_mon_lane() {
     );
 }
 
-/// A nominal loaded hold with Table 1 sensors, the random load part and a
-/// +100 N·m load step (whose speed-loop ringing drives both voltages to
-/// the limit): the twin's MON lane confirms nothing, and the node's d-axis
-/// command residual `[A24]` (its 1 kHz trapezoid of the 10 kHz law, on the
-/// applied voltages) stays below half its threshold and never confirms.
+/// A nominal 1.5 s loaded hold at +0.14 rad with Table 1 sensors drawn from
+/// `seed`, the random load part and a +100 N·m load step at 0.5 s, fed to
+/// the node's checks as the twin publishes it. `each` sees every sample
+/// with the twin, the node and what the node confirmed on it; at the end
+/// the twin's MON lane must have confirmed nothing.
+fn load_step_hold(
+    seed: u64,
+    mut each: impl FnMut(&Twin, &Mirror, &ema_model::Sample, Option<ema_monitor::checks::Detection>),
+) -> ModelParams {
+    let mut p = ModelParams::default();
+    p.initial.theta_o = 0.14;
+    p.sim.seed = seed;
+    p.sensors.profile = ema_model::params::SensorProfile::Table1;
+    p.load.random_enabled = true;
+    let mut twin = Twin::new(p.clone()).unwrap();
+    let mut node = Mirror::new(&p);
+    while twin.time() < 1.5 {
+        if (twin.time() - 0.5).abs() < 0.5 * p.sim.ts {
+            twin.set_load_extra(100.0).unwrap();
+        }
+        let s = *twin.step();
+        let d = node.feed(&s);
+        each(&twin, &node, &s, d);
+    }
+    assert!(
+        twin.monitors().confirmed_names().is_empty(),
+        "seed {seed}: the twin confirmed {:?}",
+        twin.monitors().confirmed_names()
+    );
+    p
+}
+
+/// The load-step hold (speed-loop ringing drives both voltages to the
+/// limit): the node's d-axis command residual `[A24]` (its 1 kHz trapezoid
+/// of the 10 kHz law, on the applied voltages) stays below half its
+/// threshold and never confirms. Prints the peak (`--nocapture`).
 #[test]
 fn a_load_step_keeps_the_d_axis_residual_low_in_the_node_as_in_the_twin() {
     for seed in 1u64..=4 {
-        let mut p = ModelParams::default();
-        p.initial.theta_o = 0.14;
-        p.sim.seed = seed;
-        p.sensors.profile = ema_model::params::SensorProfile::Table1;
-        p.load.random_enabled = true;
-        let mut twin = Twin::new(p.clone()).unwrap();
-        let mut node = Mirror::new(&p);
         let mut peak: f64 = 0.0;
-        while twin.time() < 1.5 {
-            if (twin.time() - 0.5).abs() < 0.5 * p.sim.ts {
-                twin.set_load_extra(100.0).unwrap();
-            }
-            let s = *twin.step();
-            node.feed(&s);
+        let p = load_step_hold(seed, |_, node, s, _| {
             let st = node
                 .checks
                 .states()
@@ -414,12 +433,8 @@ fn a_load_step_keeps_the_d_axis_residual_low_in_the_node_as_in_the_twin() {
             if !st.stale {
                 peak = peak.max(st.value);
             }
-        }
-        assert!(
-            twin.monitors().confirmed_names().is_empty(),
-            "seed {seed}: the twin confirmed {:?}",
-            twin.monitors().confirmed_names()
-        );
+        });
+        println!("seed {seed}: node [A24] residual peak {peak:.3} V");
         assert!(
             peak > 0.0 && peak < 0.5 * p.monitors.d_command_threshold,
             "seed {seed}: node residual peak {peak} V"
@@ -427,7 +442,7 @@ fn a_load_step_keeps_the_d_axis_residual_low_in_the_node_as_in_the_twin() {
     }
 }
 
-/// The same nominal load steps, every monitor: what the twin's 10 kHz MON
+/// The same load-step holds, every monitor: what the twin's 10 kHz MON
 /// lane does not confirm, the node on the 1 kHz topics does not confirm
 /// either. The speed loop's ringing after the step takes the COM lane's
 /// `|iq|` above `Iqmax` for fractions of a millisecond; the node sees one
@@ -435,27 +450,15 @@ fn a_load_step_keeps_the_d_axis_residual_low_in_the_node_as_in_the_twin() {
 /// whole period per sample above the limit.
 #[test]
 fn a_load_step_confirms_nothing_in_the_node_when_the_twin_confirms_nothing() {
+    let oc = |m: &[ema_model::mon::MonitorState]| {
+        m.iter()
+            .find(|m| m.id == MonitorId::OverCurrent)
+            .map_or(0, |m| m.counter)
+    };
     let mut peaks = Vec::new();
     for seed in 1u64..=8 {
-        let mut p = ModelParams::default();
-        p.initial.theta_o = 0.14;
-        p.sim.seed = seed;
-        p.sensors.profile = ema_model::params::SensorProfile::Table1;
-        p.load.random_enabled = true;
-        let mut twin = Twin::new(p.clone()).unwrap();
-        let mut node = Mirror::new(&p);
         let (mut twin_peak, mut node_peak) = (0u32, 0u32);
-        while twin.time() < 1.5 {
-            if (twin.time() - 0.5).abs() < 0.5 * p.sim.ts {
-                twin.set_load_extra(100.0).unwrap();
-            }
-            let s = *twin.step();
-            let d = node.feed(&s);
-            let oc = |m: &[ema_model::mon::MonitorState]| {
-                m.iter()
-                    .find(|m| m.id == MonitorId::OverCurrent)
-                    .map_or(0, |m| m.counter)
-            };
+        load_step_hold(seed, |twin, node, s, d| {
             twin_peak = twin_peak.max(oc(twin.monitors().states()));
             node_peak = node_peak.max(oc(node.checks.states()));
             assert!(
@@ -463,12 +466,7 @@ fn a_load_step_confirms_nothing_in_the_node_when_the_twin_confirms_nothing() {
                 "seed {seed}: the node confirmed {d:?} at {} s (over_current counter: twin peak {twin_peak}, node {node_peak})",
                 s.t
             );
-        }
-        assert!(
-            twin.monitors().confirmed_names().is_empty(),
-            "seed {seed}: the twin confirmed {:?}",
-            twin.monitors().confirmed_names()
-        );
+        });
         peaks.push((seed, twin_peak, node_peak));
     }
     // The step does drive |iq| past the limit: both counters moved.
