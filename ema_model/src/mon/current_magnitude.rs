@@ -17,15 +17,14 @@
 //! overshoot on a 100 N·m load step still reaches `|i|` = 5.9 A, hence the
 //! 7 A default.
 
-/// `1/√3`.
-const INV_SQRT3: f64 = 0.577_350_269_189_625_8;
+use crate::com::foc::park;
 
-/// `|i_αβ|` of the phase currents `[ia, ib, ic]` [A].
+/// `|i_αβ|` of the phase currents `[ia, ib, ic]` [A]: the magnitude of the
+/// Clarke vector, i.e. of [`park`] at `θ = 0` (`(iα, −iβ)`), which no
+/// angle error changes.
 #[inline]
 pub fn current_magnitude(i_abc: &[f64; 3]) -> f64 {
-    let [ia, ib, ic] = *i_abc;
-    let i_alpha = (2.0 / 3.0) * (ia - 0.5 * (ib + ic));
-    let i_beta = (ib - ic) * INV_SQRT3;
+    let (i_alpha, i_beta) = park(i_abc, 1.0, 0.0);
     // √(α² + β²), not `hypot`: currents are far from overflow, and libm's
     // hypot costs more than the rest of the monitor.
     (i_alpha * i_alpha + i_beta * i_beta).sqrt()
@@ -34,7 +33,6 @@ pub fn current_magnitude(i_abc: &[f64; 3]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::com::foc::park;
     use crate::sensors::inverse_park;
 
     #[test]
