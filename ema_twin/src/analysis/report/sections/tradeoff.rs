@@ -10,9 +10,17 @@ use serde_json::Value;
 use std::fmt::Write as _;
 use std::path::Path;
 
-/// The d-axis command thresholds `V_d` [V] of the knob sweep
-/// (`dcommand:V`; the default is 5 V).
-pub const KNOB: [f64; 6] = [1.0, 2.0, 3.0, 5.0, 8.0, 12.0];
+/// The d-axis command thresholds `V_d` [V] of the knob sweep besides the
+/// default's (`dcommand:V`; the `default` variant is the sweep's point at
+/// `monitors.d_command_threshold`, so it is not run twice).
+pub const KNOB: [f64; 5] = [1.0, 2.0, 3.0, 8.0, 12.0];
+
+/// The default set's `V_d` [V] (the embedded parameters).
+fn default_v_d() -> f64 {
+    ema_model::ModelParams::embedded_default()
+        .monitors
+        .d_command_threshold
+}
 
 /// The variants of the trade-off campaign, as `--osm-variants` takes them.
 pub fn variants() -> String {
@@ -56,13 +64,14 @@ pub fn tradeoff(ctx: &mut Ctx) {
         .and_then(Value::as_array)
         .cloned()
         .unwrap_or_default();
-    let mut t = String::from(
+    let mut t = format!(
         "Settled-hold starts (`--settle`, default 1 s), every variant on the same draws. \
          `none`: the paper's six monitors as specified; `0.3`: the six with the OSM low-passed \
          at 0.3 Hz `[A17]`; `default`: the project's set (the six, the 0.3 Hz OSM, `runaway` \
          `[A21]`, `current_magnitude` `[A22]`, `sustained_deviation` `[A23]`, `d_axis_command` \
-         `[A24]` at V_d = 5 V); `dcommand:V`: the same with V_d = V volts.\n\n\
+         `[A24]` at V_d = {} V); `dcommand:V`: the same with V_d = V volts.\n\n\
          | variant | false alarms / holds | t_FD p50 / p95 [ms] | dev max p95 [mrad] | missed | hazardous misses | first monitor |\n|---|---|---|---|---|---|---|\n",
+        default_v_d()
     );
     for s in &summary {
         let _ = writeln!(
@@ -103,14 +112,18 @@ pub fn tradeoff(ctx: &mut Ctx) {
 }
 
 fn knob_plot(path: &Path, summary: &[Value]) -> Result<(), String> {
-    let knob: Vec<(f64, &Value)> = summary
+    let mut knob: Vec<(f64, &Value)> = summary
         .iter()
         .filter_map(|s| {
             let osm = s.get("osm")?.as_str()?;
-            let w: f64 = osm.strip_prefix("dcommand:")?.parse().ok()?;
+            let w: f64 = match osm {
+                "default" => default_v_d(),
+                o => o.strip_prefix("dcommand:")?.parse().ok()?,
+            };
             Some((w, s))
         })
         .collect();
+    knob.sort_by(|a, b| a.0.total_cmp(&b.0));
     if knob.is_empty() {
         return Err("no dcommand:V variant in the campaign".into());
     }
