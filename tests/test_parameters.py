@@ -41,10 +41,10 @@ def node(request, release_binary, module_processes):
 
 
 def groups(repo_root) -> list[str]:
-    """The parameter groups: the top-level keys of the embedded default file, and ``node``."""
+    """The parameter groups: the top-level keys of the shipped default file, and ``node``."""
     import yaml
     text = (repo_root / "ema_twin" / "config" / "default.yaml").read_text()
-    doc = yaml.safe_load(text)["ema_twin"]["ros__parameters"]
+    doc = yaml.safe_load(text)["/**/ema_twin"]["ros__parameters"]
     return sorted(set(doc) | {"node"})
 
 

@@ -14,7 +14,7 @@ use ema_model::ModelParams;
 const MODE: f64 = 600.0;
 
 fn ideal() -> ModelParams {
-    let mut p = ModelParams::embedded_default();
+    let mut p = ModelParams::default();
     p.sensors.profile = SensorProfile::Ideal;
     p
 }

@@ -1,19 +1,11 @@
 //! Bad configuration is refused with an error naming the key, and nothing
-//! panics.
+//! panics. (The parameter-file layout is `ema_ros::params_file`'s; its
+//! refusals are tested there and in `ema_twin`'s `config`.)
 
-use ema_model::params::{ModelParams, ParamError, DEFAULT_PARAMS_YAML};
-
-fn load(text: &str) -> Result<ModelParams, ParamError> {
-    ModelParams::from_yaml_with_overrides(text, "ema_twin", &[], &["node"])
-}
+use ema_model::params::{parse_scalar, ModelParams, ParamError};
 
 fn with(key: &str, value: &str) -> Result<ModelParams, ParamError> {
-    ModelParams::from_yaml_with_overrides(
-        DEFAULT_PARAMS_YAML,
-        "ema_twin",
-        &[(key.to_string(), ema_model::params::parse_scalar(value))],
-        &["node"],
-    )
+    ModelParams::from_flat(&[(key.to_string(), parse_scalar(value))])
 }
 
 fn assert_names(r: Result<ModelParams, ParamError>, needle: &str) {
@@ -27,9 +19,9 @@ fn assert_names(r: Result<ModelParams, ParamError>, needle: &str) {
 }
 
 #[test]
-fn embedded_default_is_valid_and_equals_code_defaults() {
-    let p = load(DEFAULT_PARAMS_YAML).unwrap();
-    assert_eq!(p, ModelParams::default());
+fn the_defaults_are_valid() {
+    ModelParams::default().validate().unwrap();
+    assert_eq!(ModelParams::from_flat(&[]).unwrap(), ModelParams::default());
 }
 
 #[test]
@@ -76,19 +68,8 @@ fn mismatched_lists_are_named() {
 }
 
 #[test]
-fn bad_layout_is_refused() {
-    assert!(matches!(load("not: [valid"), Err(ParamError::Yaml(_))));
-    assert!(matches!(load("- a\n- b\n"), Err(ParamError::Layout(_))));
-    assert!(matches!(
-        load("other_node:\n  ros__parameters: {}\n"),
-        Err(ParamError::Layout(_))
-    ));
-    assert!(matches!(
-        load("ema_twin:\n  params: {}\n"),
-        Err(ParamError::Layout(_))
-    ));
-    // A valid file with only some keys takes the defaults for the rest.
-    let p = load("ema_twin:\n  ros__parameters:\n    motor:\n      r: 1.6\n").unwrap();
+fn a_partial_set_takes_the_defaults_for_the_rest() {
+    let p = with("motor.r", "1.6").unwrap();
     assert_eq!(p.motor.r, 1.6);
-    assert_eq!(p.motor.l, 0.015);
+    assert_eq!(p.motor.l, ModelParams::default().motor.l);
 }

@@ -366,8 +366,7 @@ pub fn run(args: &[String]) -> Result<(), NodeError> {
     // DDS entities, in the order they must be dropped in reverse.
     let context = context::make_context()?;
     let frozen = Arc::new(AtomicBool::new(false));
-    let descriptors = params::descriptors(&config)
-        .map_err(|e| params::ParamsError::Combination(e.to_string()))?;
+    let descriptors = params::descriptors(&config).map_err(params::ParamsError::from)?;
     let options = with_descriptors(
         node_options(&config.declared)
             .parameter_validator(params::read_only_validator(frozen.clone())),

@@ -1,7 +1,7 @@
 //! The monitor node's parameters.
 //!
-//! Sources, later ones winning: the model defaults (the embedded
-//! `ema_twin/config/default.yaml`), every `--params-file FILE` section that
+//! Sources, later ones winning: the model defaults ([`ModelParams::default`],
+//! documented by `ema_twin/config/default.yaml`), every `--params-file FILE` section that
 //! matches the node (`/**`, `ema_monitor`, `/left/ema_monitor`, ...), then
 //! every `-p name:=value`, merged by [`ema_ros::node::parameter_overrides`].
 //!
@@ -38,11 +38,11 @@
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
-use ema_model::params::{apply_override, ros_parameters, ModelParams, DEFAULT_PARAMS_YAML};
-use ema_ros::params::{flatten, to_yaml, value_text, ParameterValue, Validator};
+use ema_model::params::ModelParams;
+use ema_ros::params::{flatten, to_yaml, ParameterValue, Validator};
 use ema_ros::params_describe::{self, DocTable, Undocumented};
 use ema_ros::ros2_client::parameters::ParameterDescriptor;
-use serde_yaml::{Mapping, Value};
+use serde_yaml::Value;
 
 /// The ROS built-in `use_sim_time`.
 pub const USE_SIM_TIME: &str = "use_sim_time";
@@ -90,30 +90,10 @@ pub struct MonitorConfig {
     pub declared: Vec<(String, ParameterValue)>,
 }
 
-/// A refused parameter.
-#[derive(Debug, thiserror::Error)]
-pub enum ParamsError {
-    /// One parameter is at fault.
-    #[error("parameter `{name}` (= {value}) refused: {reason}")]
-    Parameter {
-        /// Dotted name.
-        name: String,
-        /// The value given, as text.
-        value: String,
-        /// Why.
-        reason: String,
-    },
-    /// The combination is refused (no single parameter is at fault).
-    #[error("parameters refused: {0}")]
-    Combination(String),
-}
+pub use ema_ros::params::ParamsError;
 
 fn refuse(name: &str, value: &ParameterValue, reason: impl Into<String>) -> ParamsError {
-    ParamsError::Parameter {
-        name: name.to_owned(),
-        value: value_text(value),
-        reason: reason.into(),
-    }
+    ParamsError::refuse(name, value, reason)
 }
 
 fn double(name: &str, v: &ParameterValue) -> Result<f64, ParamsError> {
@@ -172,10 +152,6 @@ fn node_param(p: &mut NodeParams, name: &str, v: &ParameterValue) -> Result<(), 
     Ok(())
 }
 
-fn model_from(map: &Mapping) -> Result<ModelParams, String> {
-    ModelParams::from_mapping(map, &[]).map_err(|e| e.to_string())
-}
-
 /// The model groups the node uses, declared with their effective values.
 const USED: &[&str] = &[
     "monitors.",
@@ -189,13 +165,9 @@ const USED: &[&str] = &[
 pub fn load(overrides: &[(String, ParameterValue)]) -> Result<MonitorConfig, ParamsError> {
     let mut node = NodeParams::default();
     let mut use_sim_time = false;
-    let mut given_model: Vec<&(String, ParameterValue)> = Vec::new();
-    let mut map = ros_parameters(DEFAULT_PARAMS_YAML, "ema_twin")
-        .map_err(|e| ParamsError::Combination(e.to_string()))?;
-    map.remove("node");
-    let base = map.clone();
-    for entry in overrides {
-        let (name, value) = entry;
+    let mut given_model: Vec<(String, ParameterValue)> = Vec::new();
+    let mut model_overrides: Vec<(String, Value)> = Vec::new();
+    for (name, value) in overrides {
         if name == USE_SIM_TIME {
             match value {
                 ParameterValue::Boolean(b) => use_sim_time = *b,
@@ -205,26 +177,12 @@ pub fn load(overrides: &[(String, ParameterValue)]) -> Result<MonitorConfig, Par
             node_param(&mut node, name, value)?;
         } else {
             let yaml = to_yaml(value).map_err(|r| refuse(name, value, r))?;
-            apply_override(&mut map, name, yaml).map_err(|e| refuse(name, value, e.to_string()))?;
-            given_model.push(entry);
+            model_overrides.push((name.clone(), yaml));
+            given_model.push((name.clone(), value.clone()));
         }
     }
-    let model = match model_from(&map) {
-        Ok(m) => m,
-        Err(all) => {
-            // Name the parameter: the first prefix of the overrides that fails.
-            let mut partial = base;
-            for (name, value) in &given_model {
-                let yaml = to_yaml(value).map_err(|r| refuse(name, value, r))?;
-                apply_override(&mut partial, name, yaml)
-                    .map_err(|e| refuse(name, value, e.to_string()))?;
-                if let Err(reason) = model_from(&partial) {
-                    return Err(refuse(name, value, reason));
-                }
-            }
-            return Err(ParamsError::Combination(all));
-        }
-    };
+    let model = ModelParams::from_flat(&model_overrides)
+        .map_err(|e| ParamsError::of_key(e.key(), e.to_string(), &given_model))?;
     let mut declared = Vec::new();
     if let Ok(Value::Mapping(m)) = serde_yaml::to_value(&model) {
         let mut all = Vec::new();
@@ -299,7 +257,10 @@ pub fn accepts(cfg: &MonitorConfig, name: &str, value: &ParameterValue) -> bool 
     let Ok(Value::Mapping(base)) = serde_yaml::to_value(&cfg.model) else {
         return false;
     };
-    let accepted = params_describe::mapping_accepts(&base, |m| model_from(m).is_ok())(name, value);
+    let accepted =
+        params_describe::mapping_accepts(&base, |m| ModelParams::from_mapping(m, &[]).is_ok())(
+            name, value,
+        );
     accepted
 }
 
@@ -336,7 +297,7 @@ mod tests {
     #[test]
     fn defaults_are_the_models() {
         let c = load(&[]).unwrap();
-        assert_eq!(c.model.monitors, ModelParams::embedded_default().monitors);
+        assert_eq!(c.model.monitors, ModelParams::default().monitors);
         assert_eq!(c.node, NodeParams::default());
         assert_eq!(declared(&c, "monitors.osm_count"), Some(P::Integer(250)));
         assert_eq!(declared(&c, "node.input_timeout"), Some(P::Double(0.1)));

@@ -210,3 +210,50 @@ mod tests {
         assert!(parse_value("[1, 2").is_err());
     }
 }
+
+/// A refused start-up parameter set, as both nodes report it.
+#[derive(Debug, thiserror::Error)]
+pub enum ParamsError {
+    /// One parameter is at fault.
+    #[error("parameter `{name}` (= {value}) refused: {reason}")]
+    Parameter {
+        /// Dotted name.
+        name: String,
+        /// The value given, as text.
+        value: String,
+        /// Why.
+        reason: String,
+    },
+    /// The combination is refused (no single given parameter is at fault).
+    #[error("parameters refused: {0}")]
+    Combination(String),
+    /// A parameter without a description (a defect of the build).
+    #[error(transparent)]
+    Undocumented(#[from] crate::params_describe::Undocumented),
+}
+
+impl ParamsError {
+    /// Parameter `name` with `value` is refused for `reason`.
+    pub fn refuse(name: &str, value: &ParameterValue, reason: impl Into<String>) -> Self {
+        ParamsError::Parameter {
+            name: name.to_owned(),
+            value: value_text(value),
+            reason: reason.into(),
+        }
+    }
+
+    /// The refusal of a validation error about the parameter `key` (if the
+    /// error names one): the last of the `given` parameters with that name,
+    /// with its value, else the combination.
+    pub fn of_key(
+        key: Option<&str>,
+        reason: impl Into<String>,
+        given: &[(String, ParameterValue)],
+    ) -> Self {
+        let reason = reason.into();
+        match key.and_then(|k| given.iter().rev().find(|(n, _)| n == k)) {
+            Some((name, value)) => ParamsError::refuse(name, value, reason),
+            None => ParamsError::Combination(reason),
+        }
+    }
+}

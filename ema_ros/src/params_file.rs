@@ -124,24 +124,102 @@ fn collect_sections(
     Ok(())
 }
 
+/// A parameter file, read and checked for the layout: its sections in file
+/// order, each a node pattern with its `ros__parameters`.
+#[derive(Debug, Clone)]
+pub struct ParamsFile {
+    sections: Vec<(String, Mapping)>,
+}
+
+impl ParamsFile {
+    /// Parses parameter-file text (an empty file has no sections).
+    pub fn parse(text: &str) -> Result<ParamsFile, String> {
+        let yaml: Value = serde_yaml::from_str(text).map_err(|e| e.to_string())?;
+        let map = match yaml {
+            Value::Mapping(map) => map,
+            Value::Null => Mapping::new(),
+            _ => return Err("the top level must be a mapping of node names".to_owned()),
+        };
+        let mut sections = Vec::new();
+        collect_sections("", &map, &mut sections)?;
+        Ok(ParamsFile { sections })
+    }
+
+    /// Reads and parses a parameter file.
+    pub fn read(path: &Path) -> Result<ParamsFile, ParamsFileError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ParamsFileError::Io {
+            path: path.to_owned(),
+            source,
+        })?;
+        if let Err(source) = serde_yaml::from_str::<Value>(&text) {
+            return Err(ParamsFileError::Yaml {
+                path: path.to_owned(),
+                source,
+            });
+        }
+        ParamsFile::parse(&text).map_err(|message| ParamsFileError::Layout {
+            path: path.to_owned(),
+            message,
+        })
+    }
+
+    /// The node patterns of the sections, in file order (`/left/ema_twin`,
+    /// `/**`; nested namespaces joined with `/`).
+    pub fn patterns(&self) -> impl Iterator<Item = &str> {
+        self.sections.iter().map(|(p, _)| p.as_str())
+    }
+
+    /// Whether any section applies to the node `node_fqn`.
+    pub fn has_section_for(&self, node_fqn: &str) -> bool {
+        self.patterns().any(|p| node_pattern_matches(p, node_fqn))
+    }
+
+    /// The parameters for the node `node_fqn` as ROS parameter values, in
+    /// order, later ones winning.
+    pub fn params_for(&self, node_fqn: &str) -> Result<Vec<(String, ParameterValue)>, String> {
+        let mut out = Vec::new();
+        for (pattern, params) in &self.sections {
+            if node_pattern_matches(pattern, node_fqn) {
+                flatten("", params, &mut out)?;
+            }
+        }
+        Ok(out)
+    }
+
+    /// The parameters for the node `node_fqn` with their YAML values as
+    /// written (lists of any length, no ROS typing), in order, later ones
+    /// winning: what an offline command lays over its defaults.
+    pub fn yaml_params_for(&self, node_fqn: &str) -> Result<Vec<(String, Value)>, String> {
+        let mut out = Vec::new();
+        for (pattern, params) in &self.sections {
+            if node_pattern_matches(pattern, node_fqn) {
+                flatten_yaml("", params, &mut out)?;
+            }
+        }
+        Ok(out)
+    }
+}
+
+fn flatten_yaml(prefix: &str, map: &Mapping, out: &mut Vec<(String, Value)>) -> Result<(), String> {
+    for (key, value) in map {
+        let key = key_text(key).ok_or_else(|| format!("parameter key {key:?} is not a name"))?;
+        let name = if prefix.is_empty() {
+            key
+        } else {
+            format!("{prefix}.{key}")
+        };
+        match value {
+            Value::Mapping(inner) => flatten_yaml(&name, inner, out)?,
+            other => out.push((name, other.clone())),
+        }
+    }
+    Ok(())
+}
+
 /// Parses parameter-file text and returns the parameters for the node
 /// `node_fqn` (e.g. `/left/ema_twin`), in order, later ones winning.
 pub fn parse_params(text: &str, node_fqn: &str) -> Result<Vec<(String, ParameterValue)>, String> {
-    let yaml: Value = serde_yaml::from_str(text).map_err(|e| e.to_string())?;
-    let map = match yaml {
-        Value::Mapping(map) => map,
-        Value::Null => return Ok(Vec::new()),
-        _ => return Err("the top level must be a mapping of node names".to_owned()),
-    };
-    let mut sections = Vec::new();
-    collect_sections("", &map, &mut sections)?;
-    let mut out = Vec::new();
-    for (pattern, params) in sections {
-        if node_pattern_matches(&pattern, node_fqn) {
-            flatten("", &params, &mut out)?;
-        }
-    }
-    Ok(out)
+    ParamsFile::parse(text)?.params_for(node_fqn)
 }
 
 /// Reads a parameter file and returns the parameters for `node_fqn`.
@@ -149,20 +227,12 @@ pub fn load_params_file(
     path: &Path,
     node_fqn: &str,
 ) -> Result<Vec<(String, ParameterValue)>, ParamsFileError> {
-    let text = std::fs::read_to_string(path).map_err(|source| ParamsFileError::Io {
-        path: path.to_owned(),
-        source,
-    })?;
-    if let Err(source) = serde_yaml::from_str::<Value>(&text) {
-        return Err(ParamsFileError::Yaml {
+    ParamsFile::read(path)?
+        .params_for(node_fqn)
+        .map_err(|message| ParamsFileError::Layout {
             path: path.to_owned(),
-            source,
-        });
-    }
-    parse_params(&text, node_fqn).map_err(|message| ParamsFileError::Layout {
-        path: path.to_owned(),
-        message,
-    })
+            message,
+        })
 }
 
 #[cfg(test)]
@@ -201,6 +271,25 @@ mod tests {
                 ),
             ]
         );
+    }
+
+    #[test]
+    fn sections_are_listed_and_yaml_values_kept() {
+        let text = "/**/ema_twin:\n  ros__parameters:\n    motor:\n      c: []\n\
+                    left:\n  ema_monitor:\n    ros__parameters:\n      x: 1\n";
+        let f = ParamsFile::parse(text).unwrap();
+        assert_eq!(
+            f.patterns().collect::<Vec<_>>(),
+            ["/**/ema_twin", "/left/ema_monitor"]
+        );
+        assert!(f.has_section_for("/ema_twin"));
+        assert!(f.has_section_for("/left/ema_twin"));
+        assert!(!f.has_section_for("/ema_monitor"));
+        assert_eq!(
+            f.yaml_params_for("/a/b/ema_twin").unwrap(),
+            vec![("motor.c".to_owned(), Value::Sequence(vec![]))]
+        );
+        assert!(f.yaml_params_for("/other").unwrap().is_empty());
     }
 
     #[test]

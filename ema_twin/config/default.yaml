@@ -1,10 +1,14 @@
-# Default parameters of the EMA digital twin (ROS 2 parameter-file layout).
-# Embedded in the `ema_twin` binary as its default; `--params FILE` (offline
-# commands) or `--ros-args --params-file FILE` (node) replaces it, and
-# `-p key=value` / `-p key:=value` override single dotted keys.
-# SI units (REP-103). [A#] tags refer to docs/model-spec.md's assumptions; docs/model.md
-# lists them all.
-ema_twin:
+# The parameters of the EMA digital twin with their defaults, in the ROS 2
+# parameter-file layout: a file to start your own from. The twin takes its
+# defaults from its code (`ModelParams::default`, `NodeParams::default`); a
+# test keeps this file equal to them. A file given with `--params FILE`
+# (offline commands) or `--ros-args --params-file FILE` (node and offline
+# commands) needs only the keys it changes; `-p key=value` / `-p key:=value`
+# override single dotted keys. The section `/**/ema_twin` applies to a twin in
+# any namespace (rcl rules; `/left/ema_twin:` would apply to one only).
+# SI units (REP-103). [A#] tags refer to docs/model-spec.md's assumptions;
+# docs/model.md lists them all.
+/**/ema_twin:
   ros__parameters:
     sim:
       ts: 1.0e-4            # control sample time Ts [s] (Table 4)

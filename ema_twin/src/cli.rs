@@ -1,8 +1,55 @@
 //! Command line of `ema_twin` (clap). Option names are an interface other
 //! tools are written against: keep them.
 
+use crate::config::{ConfigError, ParamSources};
 use clap::{Args, Parser, Subcommand, ValueEnum};
+use ema_ros::ros_args::{RosArgs, RosArgsError};
 use std::path::PathBuf;
+use std::sync::OnceLock;
+
+/// The `--ros-args` section of an offline command's command line: parsed,
+/// and as given (to pass on to the commands a report runs).
+#[derive(Debug, Clone, Default)]
+pub struct OfflineRosArgs {
+    /// Parsed.
+    pub parsed: RosArgs,
+    /// The tokens of the section(s), each section from `--ros-args` on.
+    pub tokens: Vec<String>,
+}
+
+static OFFLINE_ROS_ARGS: OnceLock<OfflineRosArgs> = OnceLock::new();
+
+/// Splits an offline command line (`argv[0]` included) into the
+/// application's arguments (for clap) and its `--ros-args` section(s), which
+/// end at `--` or at the end of the line.
+pub fn split_ros_args(argv: Vec<String>) -> Result<(Vec<String>, OfflineRosArgs), RosArgsError> {
+    let mut tokens = Vec::new();
+    let mut in_section = false;
+    for arg in &argv {
+        match (in_section, arg.as_str()) {
+            (false, "--ros-args") => {
+                in_section = true;
+                tokens.push(arg.clone());
+            }
+            (true, "--") => in_section = false,
+            (true, _) => tokens.push(arg.clone()),
+            (false, _) => {}
+        }
+    }
+    let (parsed, app) = RosArgs::parse(argv)?;
+    Ok((app, OfflineRosArgs { parsed, tokens }))
+}
+
+/// Records the offline command's `--ros-args` (once, from `main`).
+pub fn set_offline_ros_args(args: OfflineRosArgs) {
+    // Set once by main before any command runs; a second set is ignored.
+    let _ = OFFLINE_ROS_ARGS.set(args);
+}
+
+/// The offline command's `--ros-args` (none if not given).
+pub fn offline_ros_args() -> &'static OfflineRosArgs {
+    OFFLINE_ROS_ARGS.get_or_init(OfflineRosArgs::default)
+}
 
 /// EMA digital twin: the ROS 2 node (`run`) and the offline analyses.
 #[derive(Debug, Parser)]
@@ -13,11 +60,22 @@ pub struct Cli {
     pub command: Command,
 }
 
-/// Options every offline command takes.
+/// Options every offline command takes. Besides them, an offline command
+/// takes the node's ROS arguments after `--ros-args` (`-r __ns:=/NS`, `-r
+/// __node:=NAME`, `--params-file FILE`, `-p name:=value`; see
+/// [`crate::config`]). As in `rcl`, files apply first (`--params`, then
+/// each `--params-file`), then single values (`-p key=value`, then each
+/// `--ros-args -p`).
 #[derive(Debug, Clone, Args)]
+#[command(after_help = "ROS arguments, as the node takes them, may follow: \
+    --ros-args [-r __ns:=/NS] [-r __node:=NAME] [--params-file FILE] [-p name:=value]; \
+    the files' sections that match the node's name apply (rcl rules), --params first, \
+    then every -p, --ros-args -p last.")]
 pub struct Common {
-    /// Parameter file (ROS 2 layout `ema_twin: ros__parameters: ...`);
-    /// default: the embedded `config/default.yaml`.
+    /// Parameter file (ROS 2 layout; its sections that match the node,
+    /// `/ema_twin` unless `--ros-args -r __ns:=`/`-r __node:=` say
+    /// otherwise, apply over the defaults); default: none, the defaults
+    /// that `config/default.yaml` documents.
     #[arg(long, value_name = "FILE")]
     pub params: Option<PathBuf>,
     /// Override one parameter, `key=value` with a dotted key (repeatable).
@@ -26,6 +84,44 @@ pub struct Common {
     /// Print one JSON object on stdout instead of the readable summary.
     #[arg(long)]
     pub json: bool,
+}
+
+impl Common {
+    /// Where the parameters come from: `--params`, `-p`, then `--ros-args`.
+    pub fn sources(&self) -> Result<ParamSources, ConfigError> {
+        ParamSources::new(
+            self.params.as_deref(),
+            &self.set,
+            &offline_ros_args().parsed,
+        )
+    }
+
+    /// Whether any parameter source besides the defaults is given.
+    pub fn gives_params(&self) -> bool {
+        let ros = &offline_ros_args().parsed;
+        self.params.is_some()
+            || !self.set.is_empty()
+            || !ros.params.is_empty()
+            || !ros.params_files.is_empty()
+            || !ros.node_name_rules.is_empty()
+            || !ros.namespace_rules.is_empty()
+    }
+
+    /// The parameter options as command-line arguments, `--ros-args`
+    /// section last, for a command run as a subprocess.
+    pub fn forwarded_args(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        if let Some(p) = &self.params {
+            out.push("--params".to_string());
+            out.push(p.display().to_string());
+        }
+        for s in &self.set {
+            out.push("-p".into());
+            out.push(s.clone());
+        }
+        out.extend(offline_ros_args().tokens.iter().cloned());
+        out
+    }
 }
 
 /// On or off.

@@ -1,14 +1,23 @@
-//! Loading the parameter file (embedded default or `--params FILE`) with
-//! `-p key=value` overrides into the model's parameters and the node's own
-//! `node` group.
+//! The configuration of the twin, node and offline commands alike: the
+//! model's parameters and the node's own `node` group.
+//!
+//! One pipeline: the defaults ([`ModelParams::default`] and
+//! [`NodeParams::default`], which `config/default.yaml` documents and a test
+//! keeps equal), then every parameter file's sections that match the node's
+//! fully qualified name with the `rcl` rules (`/**`, `/*/ema_twin`,
+//! `/**/ema_twin`, `/left/ema_twin`; [`ema_ros::params_file`]), then the
+//! `-p` overrides, all as flat `(dotted name, value)` pairs applied in order
+//! by [`from_flat`], which names the failing parameter and where it came
+//! from. The node gathers its sources from `--ros-args`
+//! ([`crate::node::params`]); the offline commands from `--params FILE`,
+//! `-p key=value` and the same `--ros-args` ([`ParamSources`]).
 
-use ema_model::params::{
-    apply_override, merge, parse_scalar, ros_parameters, ModelParams, ParamError,
-    DEFAULT_PARAMS_YAML,
-};
+use ema_model::params::{apply_flat, parse_scalar, ModelParams, ParamError};
+use ema_ros::params_file::{ParamsFile, ParamsFileError};
+use ema_ros::RosArgs;
 use serde::{Deserialize, Serialize};
 use serde_yaml::{Mapping, Value};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use thiserror::Error;
 
 /// Node name whose `ros__parameters` the files hold.
@@ -17,18 +26,27 @@ pub const NODE_NAME: &str = "ema_twin";
 /// A configuration problem (start-up is refused).
 #[derive(Debug, Error)]
 pub enum ConfigError {
-    /// The parameter file cannot be read.
-    #[error("cannot read parameter file {path}: {source}")]
-    Read {
-        /// File.
+    /// The parameter file cannot be read, or is not in the ROS 2 layout.
+    #[error(transparent)]
+    File(#[from] ParamsFileError),
+    /// No section of the parameter file applies to the node.
+    #[error(
+        "parameter file {path} has no section for the node {node_fqn} \
+         (its sections: {sections}); name the node with \
+         `--ros-args -r __ns:=/NS -r __node:=NAME`, or add a `{node_fqn}:` or `/**:` section"
+    )]
+    NoSection {
+        /// The file.
         path: String,
-        /// Cause.
-        source: std::io::Error,
+        /// The node's fully qualified name.
+        node_fqn: String,
+        /// The file's node patterns, comma-separated (or "none").
+        sections: String,
     },
     /// A parameter problem.
     #[error("{source_name}: {err}")]
     Param {
-        /// Where from.
+        /// Where from: a file, `-p`, or "parameters" for a combination.
         source_name: String,
         /// What.
         err: ParamError,
@@ -36,6 +54,14 @@ pub enum ConfigError {
     /// A malformed `-p` override.
     #[error("bad override `{0}`: expected key=value (or key:=value)")]
     BadOverride(String),
+    /// A value of `--ros-args -p` that has no YAML form.
+    #[error("--ros-args -p {name}: {reason}")]
+    RosValue {
+        /// Dotted name.
+        name: String,
+        /// Why.
+        reason: String,
+    },
 }
 
 /// How the node steps time.
@@ -178,40 +204,112 @@ pub fn split_override(s: &str) -> Result<(String, Value), ConfigError> {
     Ok((k.to_string(), parse_scalar(v.trim())))
 }
 
-/// Loads the parameter file (`None`: the embedded default) and applies
-/// the overrides in order.
-pub fn load(
-    params_file: Option<&Path>,
-    overrides: &[(String, Value)],
-) -> Result<Config, ConfigError> {
-    let (text, source_name) = match params_file {
-        Some(p) => (
-            std::fs::read_to_string(p).map_err(|e| ConfigError::Read {
-                path: p.display().to_string(),
-                source: e,
-            })?,
-            p.display().to_string(),
-        ),
-        None => (
-            DEFAULT_PARAMS_YAML.to_string(),
-            "embedded default parameters".to_string(),
-        ),
-    };
-    let perr = |err| ConfigError::Param {
-        source_name: source_name.clone(),
-        err,
-    };
-    // A user file is layered over the embedded default, so it may give only
-    // the keys it changes.
-    let mut map = ros_parameters(DEFAULT_PARAMS_YAML, NODE_NAME).map_err(perr)?;
-    if params_file.is_some() {
-        let user = ros_parameters(&text, NODE_NAME).map_err(perr)?;
-        merge(&mut map, &user);
+/// Every parameter with its default: the model's groups and `node`.
+pub fn defaults_mapping() -> Mapping {
+    let mut map = ModelParams::default().to_mapping();
+    if let Ok(node @ Value::Mapping(_)) = serde_yaml::to_value(NodeParams::default()) {
+        map.insert(Value::String("node".into()), node);
     }
-    for (k, v) in overrides {
-        apply_override(&mut map, k, v.clone()).map_err(perr)?;
+    map
+}
+
+/// The configuration of the defaults with the flat `(dotted name, value)`
+/// pairs applied in order, every range checked. The error names the
+/// parameter at fault.
+pub fn from_flat(pairs: &[(String, Value)]) -> Result<Config, ParamError> {
+    let mut map = defaults_mapping();
+    apply_flat(&mut map, pairs)?;
+    from_mapping(map)
+}
+
+/// Where an offline command's parameters come from, in the order they are
+/// applied over the defaults (later wins): the files, then the overrides.
+#[derive(Debug, Clone)]
+pub struct ParamSources {
+    /// Fully qualified name of the node whose sections the files give
+    /// (`/ema_twin`, or as `-r __ns:=` / `-r __node:=` make it).
+    pub node_fqn: String,
+    /// Parameter files: `--params`, then every `--ros-args --params-file`.
+    pub files: Vec<PathBuf>,
+    /// `-p key=value`, then every `--ros-args -p name:=value`, each with
+    /// where it came from.
+    pub overrides: Vec<(String, Value, &'static str)>,
+}
+
+impl ParamSources {
+    /// The sources of the common options `--params FILE` and `-p
+    /// key=value`, and of the command line's `--ros-args` section (`-r
+    /// __ns:=`, `-r __node:=`, `--params-file`, `-p`), in that order.
+    pub fn new(
+        params: Option<&Path>,
+        set: &[String],
+        ros_args: &RosArgs,
+    ) -> Result<ParamSources, ConfigError> {
+        let name = ros_args.node_name(NODE_NAME);
+        let ns = ros_args.namespace(NODE_NAME, "/");
+        let node_fqn = format!("{}/{name}", ns.trim_end_matches('/'));
+        let mut files: Vec<PathBuf> = params.map(Path::to_path_buf).into_iter().collect();
+        files.extend(ros_args.params_files.iter().cloned());
+        let mut overrides = Vec::new();
+        for s in set {
+            let (k, v) = split_override(s)?;
+            overrides.push((k, v, "-p"));
+        }
+        for p in ros_args.params_for(&name) {
+            let value =
+                ema_ros::params::to_yaml(&p.value).map_err(|reason| ConfigError::RosValue {
+                    name: p.name.clone(),
+                    reason,
+                })?;
+            overrides.push((p.name.clone(), value, "--ros-args -p"));
+        }
+        Ok(ParamSources {
+            node_fqn,
+            files,
+            overrides,
+        })
     }
-    from_mapping(map).map_err(perr)
+}
+
+/// Loads the configuration of `sources` (none: the defaults). A parameter
+/// file with no section for the node is refused, with its sections listed.
+pub fn load(sources: &ParamSources) -> Result<Config, ConfigError> {
+    let mut pairs: Vec<(String, Value)> = Vec::new();
+    let mut origin: Vec<String> = Vec::new();
+    for path in &sources.files {
+        let file = ParamsFile::read(path)?;
+        if !file.has_section_for(&sources.node_fqn) {
+            let sections: Vec<&str> = file.patterns().collect();
+            return Err(ConfigError::NoSection {
+                path: path.display().to_string(),
+                node_fqn: sources.node_fqn.clone(),
+                sections: if sections.is_empty() {
+                    "none".into()
+                } else {
+                    sections.join(", ")
+                },
+            });
+        }
+        let given =
+            file.yaml_params_for(&sources.node_fqn)
+                .map_err(|message| ParamsFileError::Layout {
+                    path: path.clone(),
+                    message,
+                })?;
+        origin.extend(std::iter::repeat_n(path.display().to_string(), given.len()));
+        pairs.extend(given);
+    }
+    for (k, v, from) in &sources.overrides {
+        pairs.push((k.clone(), v.clone()));
+        origin.push((*from).to_owned());
+    }
+    from_flat(&pairs).map_err(|err| {
+        let source_name = err
+            .key()
+            .and_then(|k| pairs.iter().rposition(|(n, _)| n == k))
+            .map_or_else(|| "parameters".to_owned(), |i| origin[i].clone());
+        ConfigError::Param { source_name, err }
+    })
 }
 
 /// The configuration of a merged `ros__parameters` mapping (model groups
@@ -222,7 +320,11 @@ pub fn from_mapping(map: Mapping) -> Result<Config, ParamError> {
         .get("node")
         .cloned()
         .unwrap_or(Value::Mapping(Mapping::new()));
-    let node: NodeParams = serde_path_to_error_node(node_val)?;
+    let node: NodeParams =
+        serde_path_to_error::deserialize(node_val).map_err(|e| ParamError::Invalid {
+            key: format!("node.{}", e.path()),
+            reason: e.inner().to_string(),
+        })?;
     node.validate(model.sim.ts)?;
     Ok(Config {
         model,
@@ -231,35 +333,139 @@ pub fn from_mapping(map: Mapping) -> Result<Config, ParamError> {
     })
 }
 
-fn serde_path_to_error_node(v: Value) -> Result<NodeParams, ParamError> {
-    NodeParams::deserialize(v).map_err(|e| ParamError::Invalid {
-        key: "node".into(),
-        reason: e.to_string(),
-    })
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
+    /// The parameter file shipped with the twin (`config/default.yaml`):
+    /// every parameter with its default and a comment, in the ROS 2 layout.
+    const DEFAULT_PARAMS_YAML: &str = include_str!("../config/default.yaml");
+
+    fn none() -> RosArgs {
+        RosArgs::default()
+    }
+
+    fn sources(params: Option<&Path>, set: &[&str], ros: &[&str]) -> ParamSources {
+        let set: Vec<String> = set.iter().map(|s| s.to_string()).collect();
+        let (ros, rest) = RosArgs::parse(ros.iter().copied()).unwrap();
+        assert!(rest.is_empty(), "{rest:?}");
+        ParamSources::new(params, &set, &ros).unwrap()
+    }
+
+    fn load_set(set: &[&str]) -> Result<Config, ConfigError> {
+        load(&sources(None, set, &[]))
+    }
+
+    fn file(name: &str, text: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("ema_twin_config_{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        p
+    }
+
     #[test]
-    fn embedded_default_loads() {
-        let c = load(None, &[]).unwrap();
-        assert_eq!(c.model, ModelParams::embedded_default());
+    fn the_shipped_file_holds_exactly_the_defaults() {
+        let f = ParamsFile::parse(DEFAULT_PARAMS_YAML).unwrap();
+        let pairs = f.yaml_params_for("/ema_twin").unwrap();
+        let c = from_flat(&pairs).unwrap();
+        assert_eq!(c.model, ModelParams::default());
         assert_eq!(c.node, NodeParams::default());
+        // Every parameter is in the file, none twice.
+        let mut names: Vec<&str> = pairs.iter().map(|(n, _)| n.as_str()).collect();
+        let mut declared = Vec::new();
+        ema_ros::params::flatten("", &defaults_mapping(), &mut declared);
+        assert_eq!(names.len(), declared.len(), "{names:?}");
+        names.sort_unstable();
+        names.dedup();
+        assert_eq!(names.len(), declared.len());
+        assert_eq!(
+            load(&ParamSources::new(None, &[], &none()).unwrap()).unwrap(),
+            c
+        );
     }
 
     #[test]
     fn override_and_errors_name_the_key() {
-        let o = vec![split_override("motor.r=1.6").unwrap()];
-        assert_eq!(load(None, &o).unwrap().model.motor.r, 1.6);
-        let e = load(None, &[split_override("motor.rr=1").unwrap()]).unwrap_err();
-        assert!(e.to_string().contains("motor"), "{e}");
-        assert!(e.to_string().contains("rr"), "{e}");
-        let e = load(None, &[split_override("node.publish_rate=-1").unwrap()]).unwrap_err();
+        assert_eq!(load_set(&["motor.r=1.6"]).unwrap().model.motor.r, 1.6);
+        let e = load_set(&["motor.rr=1"]).unwrap_err().to_string();
+        assert!(e.contains("`motor.rr` is not a parameter"), "{e}");
+        let e = load_set(&["node.publish_rate=-1"]).unwrap_err();
         assert!(e.to_string().contains("node.publish_rate"), "{e}");
-        let e = load(None, &[split_override("node.bogus=1").unwrap()]).unwrap_err();
-        assert!(e.to_string().contains("bogus"), "{e}");
+        let e = load_set(&["node.bogus=1"]).unwrap_err();
+        assert!(e.to_string().contains("node.bogus"), "{e}");
+        let e = load_set(&["node.time_mode=sideways"]).unwrap_err();
+        assert!(e.to_string().contains("node.time_mode"), "{e}");
+    }
+
+    #[test]
+    fn sections_match_with_the_rcl_rules() {
+        let suite = file(
+            "suite.yaml",
+            "/**:\n  ros__parameters:\n    motor:\n      r: 1.6\n\
+             /**/ema_twin:\n  ros__parameters:\n    motor:\n      l: 0.02\n\
+             left:\n  ema_twin:\n    ros__parameters:\n      sim:\n        seed: 7\n\
+             /left/ema_monitor:\n  ros__parameters:\n    node:\n      input_timeout: 1.0\n",
+        );
+        let c = load(&sources(Some(&suite), &[], &[])).unwrap();
+        assert_eq!((c.model.motor.r, c.model.motor.l), (1.6, 0.02));
+        assert_eq!(c.model.sim.seed, ModelParams::default().sim.seed);
+        let left = load(&sources(
+            Some(&suite),
+            &[],
+            &["--ros-args", "-r", "__ns:=/left"],
+        ))
+        .unwrap();
+        assert_eq!(left.model.sim.seed, 7);
+        assert_eq!(left.model.motor.l, 0.02);
+        // The same file through --ros-args --params-file, and a renamed node.
+        let ros = ["--ros-args", "--params-file", suite.to_str().unwrap()];
+        assert_eq!(load(&sources(None, &[], &ros)).unwrap().model.motor.l, 0.02);
+        let renamed = [
+            "--ros-args",
+            "-r",
+            "__node:=twin2",
+            "--params-file",
+            suite.to_str().unwrap(),
+        ];
+        let c = load(&sources(None, &[], &renamed)).unwrap();
+        assert_eq!((c.model.motor.r, c.model.motor.l), (1.6, 0.015));
+    }
+
+    #[test]
+    fn a_file_for_other_nodes_only_is_refused_with_its_sections() {
+        let other = file(
+            "other.yaml",
+            "/left/ema_twin:\n  ros__parameters:\n    motor:\n      r: 1.6\n\
+             ema_monitor:\n  ros__parameters: {}\n",
+        );
+        let e = load(&sources(Some(&other), &[], &[]))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("no section for the node /ema_twin"), "{e}");
+        assert!(e.contains("/left/ema_twin, /ema_monitor"), "{e}");
+        assert!(e.contains("__ns"), "{e}");
+    }
+
+    #[test]
+    fn the_failing_parameter_is_named_with_its_source() {
+        let f = file(
+            "bad.yaml",
+            "ema_twin:\n  ros__parameters:\n    motor:\n      r: -1.0\n",
+        );
+        let e = load(&sources(Some(&f), &[], &[])).unwrap_err().to_string();
+        assert!(e.starts_with(&f.display().to_string()), "{e}");
+        assert!(e.contains("motor.r"), "{e}");
+        // A later source that fixes it wins; one that breaks it is named.
+        load(&sources(Some(&f), &["motor.r=1.6"], &[])).unwrap();
+        let e = load(&sources(None, &[], &["--ros-args", "-p", "motor.l:=0.0"]))
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("--ros-args -p: "), "{e}");
+        let e = load(&sources(Some(Path::new("/nonexistent/p.yaml")), &[], &[]))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("/nonexistent/p.yaml"), "{e}");
     }
 
     #[test]
@@ -271,7 +477,7 @@ mod tests {
             "node.cpu_affinity=0",
         ];
         for o in ok {
-            load(None, &[split_override(o).unwrap()]).unwrap();
+            load_set(&[o]).unwrap();
         }
         for (o, key) in [
             (
@@ -286,7 +492,7 @@ mod tests {
             ("node.sched_priority=-1", "node.sched_priority"),
             ("node.cpu_affinity=-2", "node.cpu_affinity"),
         ] {
-            let e = load(None, &[split_override(o).unwrap()]).unwrap_err();
+            let e = load_set(&[o]).unwrap_err();
             assert!(e.to_string().contains(key), "{o}: {e}");
         }
     }

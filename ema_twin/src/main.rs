@@ -14,7 +14,32 @@ use cli::{Cli, Command};
 use ema_model::scenarios::LoadStep;
 
 fn main() {
-    let cli = Cli::parse();
+    let argv: Vec<String> = std::env::args().collect();
+    // `run` hands its whole tail to the node; offline commands take the
+    // node's ROS arguments after `--ros-args` (see `cli::Common`).
+    let cli = if argv.get(1).map(String::as_str) == Some("run") {
+        Cli::parse_from(argv)
+    } else {
+        match cli::split_ros_args(argv) {
+            Ok((app, ros)) => {
+                for w in ros.parsed.warnings() {
+                    eprintln!("ema_twin: warning: {w}");
+                }
+                if !ros.parsed.remaps.is_empty() || !ros.parsed.log_levels.is_empty() {
+                    eprintln!(
+                        "ema_twin: warning: topic remaps and --log-level have no effect on \
+                         an offline command (it has no topics or logger)"
+                    );
+                }
+                cli::set_offline_ros_args(ros);
+                Cli::parse_from(app)
+            }
+            Err(e) => {
+                eprintln!("ema_twin: error: --ros-args: {e}");
+                std::process::exit(2);
+            }
+        }
+    };
     if let Command::Run { ros_args } = &cli.command {
         std::process::exit(node::main(ros_args));
     }

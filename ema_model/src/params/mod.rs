@@ -1,26 +1,26 @@
 //! Model parameters: every value of the paper's Tables 1–4 and every
 //! assumption `[A#]` of `docs/model-spec.md`, as named, documented fields.
 //!
-//! The parameters are read from a YAML file in the ROS 2 parameter-file
-//! layout (`ema_twin: ros__parameters: {...}`, see [`file`]) with serde and
-//! `deny_unknown_fields`, so an unknown key or a wrong type fails with the
-//! dotted key named; [`ModelParams::validate`] then checks every range.
+//! The defaults are the `Default` impls of the groups, the single source:
+//! the parameter files the nodes ship (`ema_twin/config/default.yaml`) are
+//! tested equal to them. Every source of values (parameter-file sections,
+//! `-p name:=value`) arrives as flat `(dotted name, value)` pairs that
+//! [`ModelParams::from_flat`] lays over the defaults (see [`flat`]), with
+//! serde and `deny_unknown_fields`, so an unknown name or a wrong type fails
+//! with the dotted name; [`ModelParams::validate`] then checks every range.
 //! SI units throughout (rad, rad/s, N·m, A, V, s, °C).
 
-mod file;
+mod flat;
 mod groups;
 mod osm_choice;
 mod validate;
 
-pub use file::{apply_override, merge, parse_scalar, ros_parameters};
+pub use flat::{apply_flat, apply_override, parse_scalar};
 pub use groups::*;
 pub use osm_choice::{OsmFilterChoice, OsmFilterChoiceError};
 pub use validate::ParamError;
 
 use serde::{Deserialize, Serialize};
-
-/// The embedded default parameter file (`ema_twin/config/default.yaml`).
-pub const DEFAULT_PARAMS_YAML: &str = include_str!("../../../ema_twin/config/default.yaml");
 
 /// The sources that define the parameters: each field's doc comment is the
 /// parameter's description (`describe_parameters` of the nodes reads them).

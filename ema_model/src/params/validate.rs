@@ -15,6 +15,14 @@ pub enum ParamError {
     /// A `-p key=value` key that cannot be a parameter name.
     #[error("bad parameter name `{0}`")]
     BadKey(String),
+    /// A name that is not a parameter (or is a group of them).
+    #[error("parameter `{key}` {reason}")]
+    Unknown {
+        /// Dotted key.
+        key: String,
+        /// Why it is not a parameter.
+        reason: String,
+    },
     /// Unknown key or wrong type (from deserialisation).
     #[error("parameter `{key}`: {reason}")]
     Invalid {
@@ -33,6 +41,19 @@ pub enum ParamError {
         /// The valid range.
         expected: String,
     },
+}
+
+impl ParamError {
+    /// The dotted name of the parameter at fault, when one is.
+    pub fn key(&self) -> Option<&str> {
+        match self {
+            ParamError::Unknown { key, .. }
+            | ParamError::Invalid { key, .. }
+            | ParamError::OutOfRange { key, .. } => Some(key),
+            ParamError::BadKey(key) => Some(key),
+            ParamError::Yaml(_) | ParamError::Layout(_) => None,
+        }
+    }
 }
 
 fn bad(key: &str, value: impl std::fmt::Display, expected: &str) -> ParamError {

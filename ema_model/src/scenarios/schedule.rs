@@ -183,7 +183,7 @@ mod tests {
 
     #[test]
     fn commands_apply_at_their_sample_and_refusals_are_counted() {
-        let p = ModelParams::embedded_default();
+        let p = ModelParams::default();
         let ts = p.sim.ts;
         let mut twin = Twin::new(p).unwrap();
         let cmds = vec![

@@ -7,9 +7,9 @@ use ema_model::scenarios::SampleHook;
 use ema_model::{ModelParams, Twin};
 use std::f64::consts::TAU;
 
-/// The embedded default parameters.
+/// The model defaults (`ModelParams::default`).
 pub fn defaults() -> ModelParams {
-    ModelParams::embedded_default()
+    ModelParams::default()
 }
 
 /// Defaults with ideal sensors.

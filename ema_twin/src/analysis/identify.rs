@@ -140,12 +140,11 @@ fn profile_name(p: SensorProfile) -> &'static str {
 /// the chosen profile (or `--bag` data) would ignore, never dropped
 /// silently.
 fn sensor_profile(a: &Args, p: &ModelParams) -> Result<SensorProfile, OfflineError> {
-    let keys: Vec<String> = a
-        .common
-        .set
+    let sources = a.common.sources()?;
+    let keys: Vec<String> = sources
+        .overrides
         .iter()
-        .filter_map(|s| crate::config::split_override(s).ok())
-        .map(|(k, _)| k)
+        .map(|(k, _, _)| k.clone())
         .filter(|k| k == "sensors" || k.starts_with("sensors."))
         .collect();
     if a.bag.is_some() {
@@ -179,7 +178,7 @@ fn sensor_profile(a: &Args, p: &ModelParams) -> Result<SensorProfile, OfflineErr
             });
         }
         Some(c) => c,
-        None if overridden || file_sets_profile(a.common.params.as_deref())? => p.sensors.profile,
+        None if overridden || files_set_profile(&sources)? => p.sensors.profile,
         None => SensorProfile::Ideal,
     };
     // Channel settings the profile does not use.
@@ -208,28 +207,17 @@ fn sensor_profile(a: &Args, p: &ModelParams) -> Result<SensorProfile, OfflineErr
     Ok(profile)
 }
 
-/// Whether the parameter file sets `sensors.profile` (a `sensors` mapping
-/// with a `profile` key anywhere under its node).
-fn file_sets_profile(path: Option<&Path>) -> Result<bool, OfflineError> {
-    fn find(v: &serde_yaml::Value) -> bool {
-        match v {
-            serde_yaml::Value::Mapping(m) => m.iter().any(|(k, v)| {
-                let sensors = k.as_str() == Some("sensors")
-                    && v.as_mapping()
-                        .is_some_and(|s| s.contains_key(serde_yaml::Value::from("profile")));
-                sensors || k.as_str() == Some("sensors.profile") || find(v)
-            }),
-            _ => false,
+/// Whether a parameter file sets `sensors.profile` for the node.
+fn files_set_profile(sources: &crate::config::ParamSources) -> Result<bool, OfflineError> {
+    for path in &sources.files {
+        let file = ema_ros::params_file::ParamsFile::read(path)
+            .map_err(crate::config::ConfigError::from)?;
+        let given = file.yaml_params_for(&sources.node_fqn).unwrap_or_default();
+        if given.iter().any(|(k, _)| k == "sensors.profile") {
+            return Ok(true);
         }
     }
-    let Some(path) = path else {
-        return Ok(false);
-    };
-    // load_config has read and parsed it already; a failure here is not expected.
-    let text = std::fs::read_to_string(path).unwrap_or_default();
-    Ok(serde_yaml::from_str::<serde_yaml::Value>(&text)
-        .map(|v| find(&v))
-        .unwrap_or(false))
+    Ok(false)
 }
 
 /// Most seeds `--seeds` takes.

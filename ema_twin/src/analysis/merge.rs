@@ -24,9 +24,9 @@ pub struct Args {
 
 /// Runs `montecarlo-merge`.
 pub fn run(a: &Args) -> Result<(), OfflineError> {
-    if a.common.params.is_some() || !a.common.set.is_empty() {
+    if a.common.gives_params() {
         return Err(OfflineError::Option {
-            option: "--params/-p",
+            option: "--params/-p/--ros-args",
             reason: "a merge takes its parameters from the shards; give none".into(),
         });
     }

@@ -223,15 +223,7 @@ pub fn run(a: &Args) -> Result<(), OfflineError> {
         path: fig_dir.display().to_string(),
         source: e,
     })?;
-    let mut common = Vec::new();
-    if let Some(p) = &a.common.params {
-        common.push("--params".to_string());
-        common.push(p.display().to_string());
-    }
-    for s in &a.common.set {
-        common.push("-p".into());
-        common.push(s.clone());
-    }
+    let common = a.common.forwarded_args();
     let t0 = Instant::now();
     let mut ctx = Ctx {
         exe,

@@ -364,7 +364,7 @@ mod tests {
 
     #[test]
     fn lateness_alone_is_ok_lost_publishes_warn_once() {
-        let mut twin = Twin::new(ModelParams::embedded_default()).unwrap();
+        let mut twin = Twin::new(ModelParams::default()).unwrap();
         twin.step();
         let inputs = [
             RefCell::new(InputStats::new(Input::Flap, 0.0)),
@@ -411,7 +411,7 @@ mod tests {
 
     #[test]
     fn the_gate_forwards_periods_and_changes_with_holdoff() {
-        let mut twin = Twin::new(ModelParams::embedded_default()).unwrap();
+        let mut twin = Twin::new(ModelParams::default()).unwrap();
         twin.step();
         let mut g = Gate::new(1.0);
         let ms = 1_000_000;

@@ -540,7 +540,7 @@ mod tests {
     }
 
     fn twin(theta: f64) -> Twin {
-        let mut p = ModelParams::embedded_default();
+        let mut p = ModelParams::default();
         p.initial.theta_o = theta;
         Twin::new(p).unwrap()
     }

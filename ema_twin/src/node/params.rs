@@ -1,13 +1,13 @@
 //! The node's parameters.
 //!
-//! Sources, later ones winning: the embedded `config/default.yaml`, every
+//! Sources, later ones winning: the defaults (`config/default.yaml` lists them), every
 //! `--params-file FILE` (ROS 2 layout; sections `/**`, `ema_twin`,
 //! `/left/ema_twin`, ... that match the node's resolved name), then every
 //! `-p name:=value` (dotted names, e.g. `monitors.osm_filter_hz:=0.5`).
-//! They are merged by [`ema_ros::node::parameter_overrides`] and applied with
-//! [`crate::config::load`], so unknown names, wrong types and out-of-range
-//! values are refused by the same checks as the offline commands; the
-//! refusal names the parameter.
+//! They are merged by [`ema_ros::node::parameter_overrides`] and applied over
+//! the defaults with [`crate::config::from_flat`], so unknown names, wrong
+//! types and out-of-range values are refused by the same checks as the
+//! offline commands; the refusal names the parameter.
 //!
 //! Besides the model's and `node.*` parameters of `config.rs` the node takes:
 //!
@@ -27,12 +27,12 @@
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
-use ema_ros::params::{flatten, to_yaml, value_text, ParameterValue, Validator};
-use ema_ros::params_describe::{self, DocTable, Undocumented};
+use ema_ros::params::{flatten, to_yaml, ParameterValue, Validator};
+use ema_ros::params_describe::{self, DocTable};
 use ema_ros::ros2_client::parameters::ParameterDescriptor;
 use serde_yaml::Value;
 
-use crate::config::{self, Config, ConfigError};
+use crate::config::{self, Config};
 
 /// `node.fault_at_start`.
 pub const FAULT_AT_START: &str = "node.fault_at_start";
@@ -52,43 +52,16 @@ pub struct NodeConfig {
     pub declared: Vec<(String, ParameterValue)>,
 }
 
-/// A refused parameter.
-#[derive(Debug, thiserror::Error)]
-pub enum ParamsError {
-    /// One parameter is at fault.
-    #[error("parameter `{name}` (= {value}) refused: {reason}")]
-    Parameter {
-        /// Dotted name.
-        name: String,
-        /// The value given, as text.
-        value: String,
-        /// Why.
-        reason: String,
-    },
-    /// The combination is refused (no single parameter is at fault).
-    #[error("parameters refused: {0}")]
-    Combination(String),
-    /// A parameter without a description (a defect of the build).
-    #[error(transparent)]
-    Undocumented(#[from] Undocumented),
-}
+pub use ema_ros::params::ParamsError;
 
 fn bool_param(name: &str, v: &ParameterValue) -> Result<bool, ParamsError> {
     match v {
         ParameterValue::Boolean(b) => Ok(*b),
-        other => Err(ParamsError::Parameter {
-            name: name.to_owned(),
-            value: value_text(other),
-            reason: "must be a bool (true or false)".to_owned(),
-        }),
-    }
-}
-
-fn config_error_text(e: &ConfigError) -> String {
-    match e {
-        // The source is always the embedded default here: name the error only.
-        ConfigError::Param { err, .. } => err.to_string(),
-        other => other.to_string(),
+        other => Err(ParamsError::refuse(
+            name,
+            other,
+            "must be a bool (true or false)",
+        )),
     }
 }
 
@@ -97,39 +70,21 @@ pub fn load(overrides: &[(String, ParameterValue)]) -> Result<NodeConfig, Params
     let mut fault_at_start = false;
     let mut use_sim_time = false;
     let mut model_overrides: Vec<(String, Value)> = Vec::with_capacity(overrides.len());
-    let mut given: Vec<&(String, ParameterValue)> = Vec::with_capacity(overrides.len());
-    for entry in overrides {
-        let (name, value) = entry;
+    let mut given: Vec<(String, ParameterValue)> = Vec::with_capacity(overrides.len());
+    for (name, value) in overrides {
         match name.as_str() {
             FAULT_AT_START => fault_at_start = bool_param(name, value)?,
             USE_SIM_TIME => use_sim_time = bool_param(name, value)?,
             _ => {
-                let yaml = to_yaml(value).map_err(|reason| ParamsError::Parameter {
-                    name: name.clone(),
-                    value: value_text(value),
-                    reason,
-                })?;
+                let yaml =
+                    to_yaml(value).map_err(|reason| ParamsError::refuse(name, value, reason))?;
                 model_overrides.push((name.clone(), yaml));
-                given.push(entry);
+                given.push((name.clone(), value.clone()));
             }
         }
     }
-    let config = match config::load(None, &model_overrides) {
-        Ok(c) => c,
-        Err(all) => {
-            // Name the parameter: the first prefix of the overrides that fails.
-            for i in 0..model_overrides.len() {
-                if let Err(e) = config::load(None, &model_overrides[..=i]) {
-                    return Err(ParamsError::Parameter {
-                        name: given[i].0.clone(),
-                        value: value_text(&given[i].1),
-                        reason: config_error_text(&e),
-                    });
-                }
-            }
-            return Err(ParamsError::Combination(config_error_text(&all)));
-        }
-    };
+    let config = config::from_flat(&model_overrides)
+        .map_err(|e| ParamsError::of_key(e.key(), e.to_string(), &given))?;
     let mut declared = Vec::new();
     if let Ok(Value::Mapping(m)) = serde_yaml::to_value(&config.model) {
         flatten("", &m, &mut declared);

@@ -523,7 +523,7 @@ mod tests {
 
     #[test]
     fn no_allocation_when_filling() {
-        let mut twin = Twin::new(ModelParams::embedded_default()).unwrap();
+        let mut twin = Twin::new(ModelParams::default()).unwrap();
         twin.step();
         let time = TimeBase::start(TimeMode::Realtime);
         let templates = Templates::new("flap", "left_");

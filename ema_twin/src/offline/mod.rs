@@ -45,12 +45,7 @@ pub enum OfflineError {
 
 /// Loads the configuration of the common options.
 pub fn load_config(c: &Common) -> Result<Config, OfflineError> {
-    let overrides = c
-        .set
-        .iter()
-        .map(|s| config::split_override(s))
-        .collect::<Result<Vec<_>, _>>()?;
-    Ok(config::load(c.params.as_deref(), &overrides)?)
+    Ok(config::load(&c.sources()?)?)
 }
 
 fn finite(option: &'static str, v: f64) -> Result<f64, OfflineError> {

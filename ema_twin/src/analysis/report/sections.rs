@@ -39,22 +39,11 @@ pub fn header(ctx: &mut Ctx, a: &Args) {
          parameter); the methods of the analyses in [analyses.md](analyses.md). Results that \
          hinge on an assumption say so beside them. Units: ms, mrad, rad/s, A, N·m, Hz.\n\n",
         if a.quick { " --quick" } else { "" },
-        if a.common.set.is_empty() && a.common.params.is_none() {
-            String::new()
+        if a.common.gives_params() {
+            let args = a.common.forwarded_args();
+            format!(" with `{}`", args.join(" "))
         } else {
-            format!(
-                " with {}{}",
-                a.common
-                    .params
-                    .as_ref()
-                    .map(|p| format!("`--params {}` ", p.display()))
-                    .unwrap_or_default(),
-                a.common
-                    .set
-                    .iter()
-                    .map(|x| format!("`-p {x}` "))
-                    .collect::<String>()
-            )
+            String::new()
         }
     );
     if a.quick {

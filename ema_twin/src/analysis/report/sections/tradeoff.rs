@@ -17,7 +17,7 @@ pub const KNOB: [f64; 5] = [1.0, 2.0, 3.0, 8.0, 12.0];
 
 /// The default set's `V_d` [V] (the embedded parameters).
 fn default_v_d() -> f64 {
-    ema_model::ModelParams::embedded_default()
+    ema_model::ModelParams::default()
         .monitors
         .d_command_threshold
 }
