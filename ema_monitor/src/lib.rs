@@ -2,18 +2,21 @@
 //! ([`ema_model::mon::MonitorBank`], docs/model-spec.md §6) on live ROS 2 topics —
 //! from the twin, from a bag, or from a real actuator's driver — and
 //! reports them as `ema_msgs/MonitorFlags` and `diagnostics`, with the
-//! same conversion ([`ema_ros::monitoring`]) as the twin.
+//! same conversion ([`monitoring`]) as the twin.
 //!
 //! * [`checks`]: topic samples → monitored quantities → the monitor bank,
 //!   persistence in the inputs' time, staleness;
 //! * [`params`]: the node's parameters (the model's `monitors.*` groups and
 //!   `node.*`);
-//! * [`report`]: `MonitorFlags` and the diagnostics;
+//! * [`monitoring`]: a monitor bank's states as `MonitorFlags` and
+//!   `DiagnosticStatus`, shared with the twin's MON lane;
+//! * [`report`]: `MonitorFlags` and the diagnostics of this node;
 //! * [`node`]: the ROS 2 node.
 
 #![warn(missing_docs)]
 
 pub mod checks;
+pub mod monitoring;
 
 pub mod node;
 pub mod params;

@@ -38,7 +38,7 @@
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
-use ema_model::params::ModelParams;
+use ema_model::params::{apply_flat, ModelParams};
 use ema_ros::params::{flatten, to_yaml, ParameterValue, Validator};
 use ema_ros::params_describe::{self, DocTable, Undocumented};
 use ema_ros::ros2_client::parameters::ParameterDescriptor;
@@ -254,14 +254,13 @@ pub fn accepts(cfg: &MonitorConfig, name: &str, value: &ParameterValue) -> bool 
     if name.starts_with("node.") {
         return node_param(&mut cfg.node.clone(), name, value).is_ok();
     }
-    let Ok(Value::Mapping(base)) = serde_yaml::to_value(&cfg.model) else {
-        return false;
-    };
-    let accepted =
-        params_describe::mapping_accepts(&base, |m| ModelParams::from_mapping(m, &[]).is_ok())(
-            name, value,
-        );
-    accepted
+    let base = cfg.model.to_mapping();
+    let accepts = params_describe::yaml_accepts(|name, yaml| {
+        let mut m = base.clone();
+        apply_flat(&mut m, &[(name.to_owned(), yaml)]).is_ok()
+            && ModelParams::from_mapping(&m, &[]).is_ok()
+    });
+    accepts(name, value)
 }
 
 /// The read-only descriptors of every declared parameter.

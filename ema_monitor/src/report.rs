@@ -1,5 +1,5 @@
 //! What the node publishes: `~/monitor_flags` (`ema_msgs/MonitorFlags`)
-//! and its `diagnostics` entries, both built by [`ema_ros::monitoring`]
+//! and its `diagnostics` entries, both built by [`crate::monitoring`]
 //! exactly as the twin builds its own.
 //!
 //! `MonitorFlags`: `source` = `node.source` (default: the node name); the
@@ -16,7 +16,7 @@
 //! per [`HOLDOFF`]):
 //!
 //! * `<node>: <monitor>` for the six monitors (OK / WARN / ERROR / STALE,
-//!   see [`ema_ros::monitoring`]);
+//!   see [`crate::monitoring`]);
 //! * `<node>: inputs`: per input topic, received / bad counts, age of the
 //!   last sample; OK when all are fresh, WARN when the last sample of one
 //!   had a missing or non-finite value, STALE when one is stale;
@@ -25,11 +25,11 @@
 
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
-use ema_msgs::msg::MonitorFlags;
-use ema_msgs::std_types::{DiagnosticArray, DiagnosticStatus, Header, Time};
-use ema_ros::monitoring::{
+use crate::monitoring::{
     self, kv, monitor_levels, FaultFlags, MonitorDiagnostics, MonitorLevels, ERROR, OK, STALE, WARN,
 };
+use ema_msgs::msg::MonitorFlags;
+use ema_msgs::std_types::{DiagnosticArray, DiagnosticStatus, Header, Time};
 
 use crate::checks::{Checks, Input};
 

@@ -7,10 +7,10 @@ use ema_model::fault::{HardoverKind, HardoverRequest};
 use ema_model::mon::MonitorId;
 use ema_model::{ModelParams, Twin};
 use ema_monitor::checks::{Checks, Input};
+use ema_monitor::monitoring::{monitor_level, ERROR, OK, STALE, WARN};
 use ema_monitor::params::NodeParams;
 use ema_msgs::msg::MotorCurrents;
 use ema_msgs::std_types::{Header, JointState, Temperature, Time};
-use ema_ros::monitoring::{monitor_level, ERROR, OK, STALE, WARN};
 
 const PERIOD_NS: i64 = 1_000_000; // 1 kHz topics
 

@@ -4,11 +4,11 @@ use std::time::{Duration, Instant};
 
 use ema_model::ModelParams;
 use ema_monitor::checks::Checks;
+use ema_monitor::monitoring::{ERROR, OK, STALE};
 use ema_monitor::params::NodeParams;
 use ema_monitor::report::{monitor_flags, Diagnostics, HOLDOFF};
 use ema_msgs::msg::MotorCurrents;
 use ema_msgs::std_types::{Header, JointState, Temperature, Time};
-use ema_ros::monitoring::{ERROR, OK, STALE};
 
 fn feed(c: &mut Checks, ns: i64, iq: f64, now: Instant) {
     let header = Header {

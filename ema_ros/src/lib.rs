@@ -14,9 +14,10 @@
 //!   send window never stalls the task that makes the samples;
 //! * [`service`]: typed servers and clients with the Enhanced mapping;
 //! * [`shutdown`]: SIGINT / SIGTERM handling for an orderly stop;
-//! * [`log`]: the nodes' rcl-style log (stderr and `/rosout`), `--log-level`;
-//! * [`monitoring`]: health monitors ([`ema_model::mon`]) as `MonitorFlags`
-//!   and `DiagnosticStatus`, shared by the twin and the monitor node.
+//! * [`log`]: the nodes' rcl-style log (stderr and `/rosout`), `--log-level`.
+//!
+//! It knows nothing of the model: the health monitors' messages are
+//! `ema_monitor::monitoring`'s.
 //!
 //! A typical node:
 //!
@@ -44,7 +45,6 @@
 pub mod context;
 pub mod error;
 pub mod log;
-pub mod monitoring;
 pub mod names;
 pub mod node;
 pub mod outbox;

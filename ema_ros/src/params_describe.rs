@@ -265,20 +265,13 @@ pub fn probe_range(
     }
 }
 
-/// `accepts(name, value)` for parameters held in a parameter mapping: the
-/// effective parameters `base` with `name` set to `value` pass `check` (the
-/// node's load-and-validate of a whole mapping).
-pub fn mapping_accepts<'a>(
-    base: &'a serde_yaml::Mapping,
-    check: impl Fn(&serde_yaml::Mapping) -> bool + 'a,
+/// `accepts(name, value)` for parameters a node validates as YAML values:
+/// `value` has a YAML form and `check(name, yaml)` (the node's
+/// load-and-validate with that one parameter changed) passes.
+pub fn yaml_accepts<'a>(
+    check: impl Fn(&str, serde_yaml::Value) -> bool + 'a,
 ) -> impl Fn(&str, &ParameterValue) -> bool + 'a {
-    move |name, value| {
-        let Ok(yaml) = crate::params::to_yaml(value) else {
-            return false;
-        };
-        let mut map = base.clone();
-        ema_model::params::apply_override(&mut map, name, yaml).is_ok() && check(&map)
-    }
+    move |name, value| crate::params::to_yaml(value).is_ok_and(|yaml| check(name, yaml))
 }
 
 /// A missing description (a parameter no source documents).

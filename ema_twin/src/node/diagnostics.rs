@@ -6,7 +6,7 @@
 //! Statuses, all with `hardware_id = node.hardware_id`:
 //!
 //! * `<node>: <monitor>` for each of the six MON-lane monitors, in message
-//!   order, built by [`ema_ros::monitoring::MonitorDiagnostics`] exactly as
+//!   order, built by [`ema_monitor::monitoring::MonitorDiagnostics`] exactly as
 //!   the `ema_monitor` node builds its own: OK; WARN while the symptom is
 //!   present; ERROR once confirmed (latched); STALE for a missing input
 //!   (never in the twin). Values: `value`, `limit`, `unit`, `symptom`,
@@ -43,8 +43,10 @@
 
 use std::cell::RefCell;
 
+use ema_monitor::monitoring::{
+    kv, monitor_levels, MonitorDiagnostics, MonitorLevels, ERROR, OK, WARN,
+};
 use ema_msgs::std_types::{DiagnosticArray, DiagnosticStatus, Header, Time};
-use ema_ros::monitoring::{kv, monitor_levels, MonitorDiagnostics, MonitorLevels, ERROR, OK, WARN};
 
 use super::commands::InputStats;
 use super::model::Snapshot;

@@ -33,6 +33,7 @@ use ema_ros::ros2_client::parameters::ParameterDescriptor;
 use serde_yaml::Value;
 
 use crate::config::{self, Config};
+use ema_model::params::apply_flat;
 
 /// `node.fault_at_start`.
 pub const FAULT_AT_START: &str = "node.fault_at_start";
@@ -123,8 +124,10 @@ pub fn doc_table() -> DocTable {
 pub fn accepts(cfg: &NodeConfig, name: &str, value: &ParameterValue) -> bool {
     match name {
         FAULT_AT_START | USE_SIM_TIME => bool_param(name, value).is_ok(),
-        _ => params_describe::mapping_accepts(&cfg.config.mapping, |m| {
-            config::from_mapping(m.clone()).is_ok()
+        _ => params_describe::yaml_accepts(|name, yaml| {
+            let mut m = cfg.config.mapping.clone();
+            apply_flat(&mut m, &[(name.to_owned(), yaml)]).is_ok()
+                && config::from_mapping(m).is_ok()
         })(name, value),
     }
 }

@@ -42,9 +42,9 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use ema_model::mon::MonitorId;
+use ema_monitor::monitoring::{self, FaultFlags};
 use ema_msgs::msg::{MonitorFlags, MotorCurrents};
 use ema_msgs::std_types::{Clock, DiagnosticArray, Header, JointState, Temperature, Time};
-use ema_ros::monitoring::{self, FaultFlags};
 use ema_ros::ros2_client::{Publisher, WriteError};
 use ema_ros::{qos, RosError, RosNode};
 use serde::{Serialize, Serializer};
@@ -425,7 +425,7 @@ fn fault_flags(s: &Snapshot, time: &TimeBase) -> FaultFlags {
 }
 
 /// `ema/monitor_flags` of snapshot `s` (built by
-/// [`ema_ros::monitoring::monitor_flags`], as `ema_monitor` builds its own).
+/// [`ema_monitor::monitoring::monitor_flags`], as `ema_monitor` builds its own).
 pub fn monitor_flags(s: &Snapshot, header: Header, time: &TimeBase) -> MonitorFlags {
     monitoring::monitor_flags(header, "mon_lane", &s.monitors, &fault_flags(s, time))
 }

@@ -22,7 +22,7 @@
 //! ```
 //! use ema_model::{mon::{MonitorBank, MonitorId}, ModelParams};
 //! use ema_msgs::std_types::Header;
-//! use ema_ros::monitoring::{monitor_flags, FaultFlags, MonitorDiagnostics};
+//! use ema_monitor::monitoring::{monitor_flags, FaultFlags, MonitorDiagnostics};
 //!
 //! let p = ModelParams::default();
 //! let bank = MonitorBank::new(&p);
