@@ -3,53 +3,8 @@
 
 use crate::config::{ConfigError, ParamSources};
 use clap::{Args, Parser, Subcommand, ValueEnum};
-use ema_ros::ros_args::{RosArgs, RosArgsError};
+use ema_ros::ros_args::RosArgs;
 use std::path::PathBuf;
-use std::sync::OnceLock;
-
-/// The `--ros-args` section of an offline command's command line: parsed,
-/// and as given (to pass on to the commands a report runs).
-#[derive(Debug, Clone, Default)]
-pub struct OfflineRosArgs {
-    /// Parsed.
-    pub parsed: RosArgs,
-    /// The tokens of the section(s), each section from `--ros-args` on.
-    pub tokens: Vec<String>,
-}
-
-static OFFLINE_ROS_ARGS: OnceLock<OfflineRosArgs> = OnceLock::new();
-
-/// Splits an offline command line (`argv[0]` included) into the
-/// application's arguments (for clap) and its `--ros-args` section(s), which
-/// end at `--` or at the end of the line.
-pub fn split_ros_args(argv: Vec<String>) -> Result<(Vec<String>, OfflineRosArgs), RosArgsError> {
-    let mut tokens = Vec::new();
-    let mut in_section = false;
-    for arg in &argv {
-        match (in_section, arg.as_str()) {
-            (false, "--ros-args") => {
-                in_section = true;
-                tokens.push(arg.clone());
-            }
-            (true, "--") => in_section = false,
-            (true, _) => tokens.push(arg.clone()),
-            (false, _) => {}
-        }
-    }
-    let (parsed, app) = RosArgs::parse(argv)?;
-    Ok((app, OfflineRosArgs { parsed, tokens }))
-}
-
-/// Records the offline command's `--ros-args` (once, from `main`).
-pub fn set_offline_ros_args(args: OfflineRosArgs) {
-    // Set once by main before any command runs; a second set is ignored.
-    let _ = OFFLINE_ROS_ARGS.set(args);
-}
-
-/// The offline command's `--ros-args` (none if not given).
-pub fn offline_ros_args() -> &'static OfflineRosArgs {
-    OFFLINE_ROS_ARGS.get_or_init(OfflineRosArgs::default)
-}
 
 /// EMA digital twin: the ROS 2 node (`run`) and the offline analyses.
 #[derive(Debug, Parser)]
@@ -67,9 +22,9 @@ pub struct Cli {
 /// each `--params-file`), then single values (`-p key=value`, then each
 /// `--ros-args -p`).
 #[derive(Debug, Clone, Args)]
-#[command(after_help = "ROS arguments, as the node takes them, may follow: \
-    --ros-args [-r __ns:=/NS] [-r __node:=NAME] [--params-file FILE] [-p name:=value]; \
-    the files' sections that match the node's name apply (rcl rules), --params first, \
+#[command(after_help = "After --ros-args, the node's ROS arguments: \
+    [-r __ns:=/NS] [-r __node:=NAME] [--params-file FILE] [-p name:=value], to the end or to --. \
+    The files' sections that match the node's name apply (rcl rules), --params first, \
     then every -p, --ros-args -p last.")]
 pub struct Common {
     /// Parameter file (ROS 2 layout; its sections that match the node,
@@ -84,27 +39,50 @@ pub struct Common {
     /// Print one JSON object on stdout instead of the readable summary.
     #[arg(long)]
     pub json: bool,
+    /// The node's ROS arguments, to the end of the line or to `--`:
+    /// `-r __ns:=/NS`, `-r __node:=NAME`, `--params-file FILE`, `-p
+    /// name:=value` (the rest are accepted and have no effect offline).
+    #[arg(
+        long = "ros-args",
+        value_name = "ROS_ARGS",
+        num_args = 0..,
+        allow_hyphen_values = true,
+        value_terminator = "--",
+        action = clap::ArgAction::Append
+    )]
+    pub ros_args: Option<Vec<String>>,
 }
 
 impl Common {
+    /// The `--ros-args` section, parsed as the node parses its own.
+    pub fn ros(&self) -> Result<RosArgs, ConfigError> {
+        let Some(tokens) = &self.ros_args else {
+            return Ok(RosArgs::default());
+        };
+        let line = std::iter::once("--ros-args".to_owned()).chain(tokens.iter().cloned());
+        let (ros, rest) = RosArgs::parse(line).map_err(|e| ConfigError::RosArgs(e.to_string()))?;
+        debug_assert!(rest.is_empty(), "the section ends at `--`: {rest:?}");
+        Ok(ros)
+    }
+
     /// Where the parameters come from: `--params`, `-p`, then `--ros-args`.
     pub fn sources(&self) -> Result<ParamSources, ConfigError> {
-        ParamSources::new(
-            self.params.as_deref(),
-            &self.set,
-            &offline_ros_args().parsed,
-        )
+        let ros = self.ros()?;
+        for w in ros.warnings() {
+            eprintln!("ema_twin: warning: {w}");
+        }
+        if !ros.remaps.is_empty() || !ros.log_levels.is_empty() {
+            eprintln!(
+                "ema_twin: warning: topic remaps and --log-level have no effect on an offline \
+                 command (it has no topics or logger)"
+            );
+        }
+        ParamSources::new(self.params.as_deref(), &self.set, &ros)
     }
 
     /// Whether any parameter source besides the defaults is given.
     pub fn gives_params(&self) -> bool {
-        let ros = &offline_ros_args().parsed;
-        self.params.is_some()
-            || !self.set.is_empty()
-            || !ros.params.is_empty()
-            || !ros.params_files.is_empty()
-            || !ros.node_name_rules.is_empty()
-            || !ros.namespace_rules.is_empty()
+        self.params.is_some() || !self.set.is_empty() || self.ros_args.is_some()
     }
 
     /// The parameter options as command-line arguments, `--ros-args`
@@ -119,7 +97,10 @@ impl Common {
             out.push("-p".into());
             out.push(s.clone());
         }
-        out.extend(offline_ros_args().tokens.iter().cloned());
+        if let Some(tokens) = &self.ros_args {
+            out.push("--ros-args".into());
+            out.extend(tokens.iter().cloned());
+        }
         out
     }
 }

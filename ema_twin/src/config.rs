@@ -54,6 +54,9 @@ pub enum ConfigError {
     /// A malformed `-p` override.
     #[error("bad override `{0}`: expected key=value (or key:=value)")]
     BadOverride(String),
+    /// A malformed `--ros-args` section.
+    #[error("--ros-args: {0}")]
+    RosArgs(String),
     /// A value of `--ros-args -p` that has no YAML form.
     #[error("--ros-args -p {name}: {reason}")]
     RosValue {
