@@ -38,6 +38,7 @@
 //! never OK; its persistence neither rises nor falls meanwhile; a confirmed
 //! monitor stays latched. Before any input arrives every monitor is stale.
 
+use ema_msgs::topics;
 use std::time::{Duration, Instant};
 
 use ema_model::com::shaping::CommandShaper;
@@ -76,10 +77,10 @@ impl Input {
     /// The (relative) topic name.
     pub fn topic(self) -> &'static str {
         match self {
-            Input::Joints => "joint_states",
-            Input::Currents => "ema/currents",
-            Input::Temperature => "ema/stator_temperature",
-            Input::FlapCmd => "ema/flap_cmd",
+            Input::Joints => topics::JOINT_STATES.name,
+            Input::Currents => topics::CURRENTS.name,
+            Input::Temperature => topics::STATOR_TEMPERATURE.name,
+            Input::FlapCmd => topics::FLAP_CMD.name,
         }
     }
 

@@ -33,6 +33,7 @@
 //! entities, then the node, then the context). The line
 //! `ema_monitor: ready as <fqn> ...` on stdout says the node is up.
 
+use ema_msgs::topics;
 use std::cell::RefCell;
 use std::io::Write as _;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -102,15 +103,15 @@ struct Entities {
 impl Entities {
     fn new(ros: &mut RosNode) -> Result<Entities, RosError> {
         let sensors = qos::reliable(SENSOR_DEPTH);
-        let q = qos::reliable(qos::DEFAULT_DEPTH);
+        let q = qos::reliable(topics::DEPTH);
         Ok(Entities {
             joints: ros.subscription(Input::Joints.topic(), &sensors)?,
             currents: ros.subscription(Input::Currents.topic(), &sensors)?,
             temperature: ros.subscription(Input::Temperature.topic(), &sensors)?,
             flap_cmd: ros.subscription(Input::FlapCmd.topic(), &q)?,
-            flags: ros.publisher("~/monitor_flags", &q)?,
-            diagnostics: ros.publisher("diagnostics", &q)?,
-            reset: ros.server("~/reset", &qos::service())?,
+            flags: ros.publisher(topics::MONITOR_NODE_FLAGS.name, &q)?,
+            diagnostics: ros.publisher(topics::DIAGNOSTICS.name, &q)?,
+            reset: ros.server(topics::MONITOR_NODE_RESET.name, &qos::service())?,
         })
     }
 }

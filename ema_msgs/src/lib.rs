@@ -10,7 +10,8 @@
 //! * [`descriptor`]: each type's ROS name and field list ([`RosType`]),
 //!   checked against the `.msg` / `.srv` files by `tests/msg_files_match.rs`;
 //! * [`registry`]: the definition texts, rosbag2 `ros2msg` schemas and
-//!   RIHS01 type hashes.
+//!   RIHS01 type hashes;
+//! * [`topics`]: the suite's topics and services (names, types, QoS).
 //!
 //! No middleware dependency: `ema_ros` puts these types on the wire.
 
@@ -21,5 +22,6 @@ pub mod msg;
 pub mod registry;
 pub mod srv;
 pub mod std_types;
+pub mod topics;
 
 pub use descriptor::{RosField, RosService, RosType};

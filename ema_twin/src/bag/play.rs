@@ -39,7 +39,9 @@ use super::BagCmdError;
 pub const PLAYER_NODE: &str = "ema_twin_player";
 
 /// The topics played by default (those of them the bag has).
-pub const DEFAULT_TOPICS: [&str; 2] = ["/ema/flap_cmd", "/ema/load_cmd"];
+pub fn default_topics() -> [&'static str; 2] {
+    ema_msgs::topics::COMMANDS.map(|t| t.root_name)
+}
 
 /// Options of `play`.
 #[derive(Debug, Clone, clap::Args)]
@@ -107,10 +109,10 @@ pub fn load(
         reason,
     };
     let names: Vec<String> = if requested.is_empty() {
-        DEFAULT_TOPICS
-            .iter()
+        default_topics()
+            .into_iter()
             .filter(|t| reader.topic(t).is_some())
-            .map(|t| t.to_string())
+            .map(str::to_owned)
             .collect()
     } else {
         requested.to_vec()

@@ -21,6 +21,7 @@ use ema_bag::{BagError, BagSummary, BagWriter, TopicId, WriterOptions};
 use ema_model::scenarios::{CommandSchedule, SampleHook, ScheduledInput, TimedCommand};
 use ema_model::Twin;
 use ema_msgs::std_types::{Clock, Float64, Header};
+use ema_msgs::topics as interface;
 use ema_msgs::RosType;
 
 use super::play;
@@ -45,7 +46,7 @@ pub fn load_commands(bag: &Path) -> Result<(CommandSchedule, u64, u64), BagCmdEr
                 reason: format!("{} is {}, not std_msgs/msg/Float64", t.name, t.type_name),
             });
         }
-        inputs.push(if t.name == play::DEFAULT_TOPICS[0] {
+        inputs.push(if t.name == interface::FLAP_CMD.root_name {
             ScheduledInput::Flap
         } else {
             ScheduledInput::Load
@@ -130,17 +131,16 @@ impl SimRecorder {
                 })?;
             Ok(writer.add_topic(info)?)
         };
-        let t = &suite::SUITE_TOPICS;
-        let abs = |s: &str| format!("/{}", s.trim_start_matches('/'));
+        let mut add = |t: &interface::Topic| add(t.root_name, t.type_name);
         let ids = Ids {
-            joints: add(&abs(t[0].name), t[0].type_name)?,
-            currents: add(&abs(t[1].name), t[1].type_name)?,
-            temperature: add(&abs(t[2].name), t[2].type_name)?,
-            flags: add(&abs(t[3].name), t[3].type_name)?,
-            diagnostics: add(&abs(t[4].name), t[4].type_name)?,
-            flap: add(&abs(t[5].name), t[5].type_name)?,
-            load: add(&abs(t[6].name), t[6].type_name)?,
-            clock: add(t[7].name, Clock::TYPE_NAME)?,
+            joints: add(&interface::JOINT_STATES)?,
+            currents: add(&interface::CURRENTS)?,
+            temperature: add(&interface::STATOR_TEMPERATURE)?,
+            flags: add(&interface::MONITOR_FLAGS)?,
+            diagnostics: add(&interface::DIAGNOSTICS)?,
+            flap: add(&interface::FLAP_CMD)?,
+            load: add(&interface::LOAD_CMD)?,
+            clock: add(&interface::CLOCK)?,
         };
         Ok(SimRecorder {
             writer,

@@ -4,52 +4,18 @@
 //! from the `ema_msgs` registry.
 
 use ema_bag::{QosProfile as BagQos, TopicInfo};
-use ema_msgs::msg::{MonitorFlags, MotorCurrents};
-use ema_msgs::std_types::{Clock, DiagnosticArray, Float64, JointState, Temperature};
-use ema_msgs::RosType;
 
-/// One topic of the suite.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct SuiteTopic {
-    /// Name as the nodes use it (relative unless it starts with `/`).
-    pub name: &'static str,
-    /// ROS 2 type name.
-    pub type_name: &'static str,
-    /// Whether the publishers are best effort (only `/clock` may be).
-    pub best_effort_ok: bool,
-}
+pub use ema_msgs::topics::Topic as SuiteTopic;
 
 /// Every topic of the suite, in recording order (docs/interface.md): the
 /// twin's, `/clock`, then the monitor node's (`~/monitor_flags` of a node
 /// named `ema_monitor`; a monitor run under another name is recorded by
-/// naming its topic).
-pub const SUITE_TOPICS: [SuiteTopic; 9] = [
-    topic("joint_states", JointState::TYPE_NAME),
-    topic("ema/currents", MotorCurrents::TYPE_NAME),
-    topic("ema/stator_temperature", Temperature::TYPE_NAME),
-    topic("ema/monitor_flags", MonitorFlags::TYPE_NAME),
-    topic("diagnostics", DiagnosticArray::TYPE_NAME),
-    topic("ema/flap_cmd", Float64::TYPE_NAME),
-    topic("ema/load_cmd", Float64::TYPE_NAME),
-    SuiteTopic {
-        name: "/clock",
-        type_name: Clock::TYPE_NAME,
-        best_effort_ok: true,
-    },
-    topic(MONITOR_FLAGS, MonitorFlags::TYPE_NAME),
-];
+/// naming its topic). The table is `ema_msgs::topics`.
+pub const SUITE_TOPICS: [SuiteTopic; 9] = ema_msgs::topics::RECORDED;
 
 /// The monitor node's flags topic, relative: `~/monitor_flags` of a node
 /// named `ema_monitor` in the recorder's namespace.
-pub const MONITOR_FLAGS: &str = "ema_monitor/monitor_flags";
-
-const fn topic(name: &'static str, type_name: &'static str) -> SuiteTopic {
-    SuiteTopic {
-        name,
-        type_name,
-        best_effort_ok: false,
-    }
-}
+pub const MONITOR_FLAGS: &str = ema_msgs::topics::MONITOR_NODE_FLAGS_RECORDED.name;
 
 /// The QoS the suite's publishers offer: reliable, volatile, keep-last 10.
 pub fn offered_qos() -> BagQos {
@@ -124,6 +90,7 @@ pub fn float64_from_cdr(bytes: &[u8]) -> Result<f64, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use ema_msgs::std_types::Float64;
 
     #[test]
     fn every_suite_type_has_a_schema_and_hash() {

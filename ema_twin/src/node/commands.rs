@@ -37,8 +37,8 @@ impl Input {
     /// The topic name (relative).
     pub fn topic(self) -> &'static str {
         match self {
-            Input::Flap => "ema/flap_cmd",
-            Input::Load => "ema/load_cmd",
+            Input::Flap => ema_msgs::topics::FLAP_CMD.name,
+            Input::Load => ema_msgs::topics::LOAD_CMD.name,
         }
     }
 

@@ -14,6 +14,7 @@
 //!   faults and monitors cleared, brakes released; model time restarts at 0
 //!   while node time runs on (see [`super::model`]).
 
+use ema_msgs::topics::{INJECT_FAULT, RESET};
 use std::time::Duration;
 
 use ema_msgs::srv::{InjectFault, InjectFaultResponse};
@@ -34,8 +35,8 @@ impl Services {
     /// Creates both servers.
     pub fn new(ros: &mut RosNode) -> Result<Services, RosError> {
         Ok(Services {
-            inject: ros.server::<InjectFault>("ema/inject_fault", &qos::service())?,
-            reset: ros.server::<Trigger>("ema/reset", &qos::service())?,
+            inject: ros.server::<InjectFault>(INJECT_FAULT.name, &qos::service())?,
+            reset: ros.server::<Trigger>(RESET.name, &qos::service())?,
         })
     }
 

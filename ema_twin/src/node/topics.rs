@@ -36,6 +36,7 @@
 //! `fast` mode the model thread waits for room instead (the readers set the
 //! pace), serving requests meanwhile.
 
+use ema_msgs::topics as interface;
 use std::cell::RefCell;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -271,23 +272,24 @@ impl Templates {
 impl Topics {
     /// Creates the publishers (`/clock` only if `time.publishes_clock()`).
     pub fn new(ros: &mut RosNode, time: &TimeBase) -> Result<Topics, RosError> {
-        let q = qos::reliable(qos::DEFAULT_DEPTH);
-        let state = qos::reliable_no_wait(qos::DEFAULT_DEPTH);
+        let q = qos::reliable(interface::DEPTH);
+        let state = qos::reliable_no_wait(interface::DEPTH);
         Ok(Topics {
             state: Arc::new(StatePublishers {
                 clock: if time.publishes_clock() {
-                    Some(ros.publisher_as::<Clock, _>("/clock", &state)?)
+                    Some(ros.publisher_as::<Clock, _>(interface::CLOCK.name, &state)?)
                 } else {
                     None
                 },
-                joints: ros.publisher_as::<JointState, _>("joint_states", &state)?,
-                currents: ros.publisher_as::<MotorCurrents, _>("ema/currents", &state)?,
+                joints: ros.publisher_as::<JointState, _>(interface::JOINT_STATES.name, &state)?,
+                currents: ros.publisher_as::<MotorCurrents, _>(interface::CURRENTS.name, &state)?,
                 temperature: ros
-                    .publisher_as::<Temperature, _>("ema/stator_temperature", &state)?,
-                flags: ros.publisher_as::<MonitorFlags, _>("ema/monitor_flags", &state)?,
+                    .publisher_as::<Temperature, _>(interface::STATOR_TEMPERATURE.name, &state)?,
+                flags: ros
+                    .publisher_as::<MonitorFlags, _>(interface::MONITOR_FLAGS.name, &state)?,
                 matched: Default::default(),
             }),
-            diagnostics: ros.publisher("diagnostics", &q)?,
+            diagnostics: ros.publisher(interface::DIAGNOSTICS.name, &q)?,
         })
     }
 

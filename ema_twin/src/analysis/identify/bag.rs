@@ -24,10 +24,10 @@ use std::path::{Path, PathBuf};
 pub const TEST_KEY: &str = "ema_identify.test";
 /// `custom_data` key naming the run of a bag.
 pub const RUN_KEY: &str = "ema_identify.run";
-const JOINTS: &str = "/joint_states";
-const CURRENTS: &str = "/ema/currents";
-const JOINT_TYPE: &str = "sensor_msgs/msg/JointState";
-const CURRENTS_TYPE: &str = "ema_msgs/msg/MotorCurrents";
+const JOINTS: &str = ema_msgs::topics::JOINT_STATES.root_name;
+const CURRENTS: &str = ema_msgs::topics::CURRENTS.root_name;
+const JOINT_TYPE: &str = ema_msgs::topics::JOINT_STATES.type_name;
+const CURRENTS_TYPE: &str = ema_msgs::topics::CURRENTS.type_name;
 
 fn bag_err(path: &Path, reason: impl std::fmt::Display) -> OfflineError {
     OfflineError::Option {
