@@ -14,7 +14,10 @@
 //!   send window never stalls the task that makes the samples;
 //! * [`service`]: typed servers and clients with the Enhanced mapping;
 //! * [`shutdown`]: SIGINT / SIGTERM handling for an orderly stop;
-//! * [`log`]: the nodes' rcl-style log (stderr and `/rosout`), `--log-level`.
+//! * [`log`]: the nodes' rcl-style log (stderr and `/rosout`), `--log-level`;
+//! * [`cdr`]: serialised messages (CDR with its encapsulation header);
+//! * [`raw`]: DDS readers and writers of raw CDR, for the recorder and
+//!   player.
 //!
 //! It knows nothing of the model: the health monitors' messages are
 //! `ema_monitor::monitoring`'s.
@@ -42,6 +45,7 @@
 
 #![warn(missing_docs)]
 
+pub mod cdr;
 pub mod context;
 pub mod error;
 pub mod log;
@@ -52,6 +56,7 @@ pub mod params;
 pub mod params_describe;
 pub mod params_file;
 pub mod qos;
+pub mod raw;
 pub mod ros_args;
 pub mod service;
 pub mod shutdown;
@@ -63,3 +68,5 @@ pub use shutdown::Shutdown;
 
 /// `ros2-client`, re-exported so nodes use the same version.
 pub use ros2_client;
+/// The DDS layer, for the raw readers and writers' status events.
+pub use rustdds;

@@ -10,7 +10,7 @@
 //! A [`SampleHook`] sees the twin before and after each sample (e.g. to
 //! record the published topics at `node.publish_rate`).
 
-use crate::twin::Twin;
+use crate::twin::{InputError, Twin};
 
 /// Which input a scheduled command sets.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -103,12 +103,12 @@ impl CommandSchedule {
     }
 
     /// [`Self::apply_due`], telling `seen` each command applied and the
-    /// twin's answer (its refusal text).
+    /// twin's answer (its refusal).
     pub fn apply_due_with(
         &mut self,
         twin: &mut Twin,
         t: f64,
-        seen: &mut dyn FnMut(&TimedCommand, Result<(), String>),
+        seen: &mut dyn FnMut(&TimedCommand, Result<(), InputError>),
     ) {
         // Half a nanosecond of slack: times come from integer-ns bag stamps.
         while let Some(c) = self.entries.get(self.next).copied() {
@@ -130,7 +130,7 @@ impl CommandSchedule {
                     if self.report.refused.len() < 16 {
                         self.report.refused.push((c, e.to_string()));
                     }
-                    seen(&c, Err(e.to_string()));
+                    seen(&c, Err(e));
                 }
             }
         }

@@ -12,7 +12,6 @@
 
 pub mod play;
 pub mod plot;
-pub mod raw;
 pub mod record;
 pub mod sim_record;
 pub mod suite;

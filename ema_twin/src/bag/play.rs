@@ -29,11 +29,10 @@ use ema_ros::names::NameResolver;
 use ema_ros::node::node_options;
 use ema_ros::{context, qos, RosArgs, RosError, RosNode, Shutdown};
 
-use rustdds::{DataWriterStatus, StatusEvented as _};
+use ema_ros::rustdds::{DataWriterStatus, StatusEvented as _};
 
-use super::raw::{self, RawCdr};
-use super::suite;
 use super::BagCmdError;
+use ema_ros::raw::{self, RawCdr};
 
 /// The player's node name (before `__node` remaps).
 pub const PLAYER_NODE: &str = "ema_twin_player";
@@ -158,7 +157,7 @@ pub fn load(
             Err(e) => return Err(invalid(format!("{}: {e}", where_()))),
         }
         if topics[i].type_name == Float64::TYPE_NAME {
-            let v = suite::float64_from_cdr(&m.data)
+            let v = ema_ros::cdr::float64_from_cdr(&m.data)
                 .map_err(|e| invalid(format!("{}: {e}", where_())))?;
             if !v.is_finite() {
                 return Err(invalid(format!("{}: value {v} is not finite", where_())));
@@ -242,7 +241,7 @@ pub fn run(a: &PlayArgs) -> Result<(), BagCmdError> {
             raw::writer(&context, ros.node_mut(), to, &t.type_name, &q).map_err(|reason| {
                 BagCmdError::Topic {
                     topic: to.clone(),
-                    reason,
+                    reason: reason.to_string(),
                 }
             })?,
         );

@@ -28,9 +28,9 @@ use ema_bag::BagReader;
 use ema_msgs::msg::{MonitorFlags, MotorCurrents};
 use ema_msgs::std_types::{Float64, JointState, Time};
 
-use super::suite::from_cdr;
 use super::BagCmdError;
 use crate::plots::{self, Marker, Panel, Series};
+use ema_ros::cdr::from_cdr;
 
 /// Options of `plot`.
 #[derive(Debug, Clone, clap::Args)]
@@ -136,7 +136,7 @@ pub fn read_run(path: &Path) -> Result<Run, BagCmdError> {
     for m in bag.messages_on(&topics)? {
         let m = m?;
         let topic = &*m.topic;
-        let bad = |e: String| invalid(path, format!("{topic}: {e}"));
+        let bad = |e: ema_ros::cdr::CdrError| invalid(path, format!("{topic}: {e}"));
         if topic == joint_topic {
             let j: JointState = from_cdr(&m.data).map_err(bad)?;
             let (Some(o), Some(mo)) = (

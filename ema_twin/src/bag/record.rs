@@ -34,12 +34,12 @@ use ema_bag::{BagWriter, WriterOptions};
 use ema_ros::names::NameResolver;
 use ema_ros::node::node_options;
 use ema_ros::ros2_client::QosProfile;
+use ema_ros::rustdds::{DataReaderStatus, StatusEvented as _};
 use ema_ros::{context, qos, RosArgs, RosError, RosNode, Shutdown};
-use rustdds::{DataReaderStatus, StatusEvented as _};
 
-use super::raw;
 use super::suite::{self, SUITE_TOPICS};
 use super::BagCmdError;
+use ema_ros::raw;
 
 /// The recorder's node name (before `__node` remaps).
 pub const RECORDER_NODE: &str = "ema_twin_recorder";
@@ -102,7 +102,7 @@ fn wall_ns() -> u64 {
         .unwrap_or(0)
 }
 
-fn dds_ns(t: rustdds::Timestamp) -> u64 {
+fn dds_ns(t: ema_ros::rustdds::Timestamp) -> u64 {
     let ticks = t.to_ticks();
     (ticks >> 32) * 1_000_000_000 + (((ticks & 0xffff_ffff) * 1_000_000_000) >> 32)
 }
@@ -204,7 +204,7 @@ pub fn run(a: &RecordArgs) -> Result<(), BagCmdError> {
             suite::topic_info(&w.name, &w.type_name, suite::offered_qos()).map_err(|reason| {
                 BagCmdError::Topic {
                     topic: w.name.clone(),
-                    reason,
+                    reason: reason.to_string(),
                 }
             })?;
         let q: QosProfile = if w.best_effort {
@@ -216,7 +216,7 @@ pub fn run(a: &RecordArgs) -> Result<(), BagCmdError> {
             raw::reader(&context, ros.node_mut(), &w.name, &w.type_name, &q).map_err(|reason| {
                 BagCmdError::Topic {
                     topic: w.name.clone(),
-                    reason,
+                    reason: reason.to_string(),
                 }
             })?;
         infos.push(info);
@@ -319,7 +319,10 @@ pub fn run(a: &RecordArgs) -> Result<(), BagCmdError> {
     Ok(())
 }
 
-fn received(topic: usize, dcc: rustdds::no_key::DeserializedCacheChange<raw::RawCdr>) -> Received {
+fn received(
+    topic: usize,
+    dcc: ema_ros::rustdds::no_key::DeserializedCacheChange<raw::RawCdr>,
+) -> Received {
     let log_ns = dds_ns(dcc.receive_instant);
     let publish_ns = dcc
         .write_options
@@ -377,11 +380,12 @@ fn discover(
         let mut out = Vec::new();
         for name in names {
             if let Some(t) = found.iter().find(|t| t.name == *name) {
-                let type_name =
-                    suite::ros_type_of_dds(&t.type_name).ok_or_else(|| BagCmdError::Topic {
+                let type_name = ema_ros::cdr::ros_type_of_dds(&t.type_name).ok_or_else(|| {
+                    BagCmdError::Topic {
                         topic: name.clone(),
                         reason: format!("DDS type {:?} is not a ROS 2 message type", t.type_name),
-                    })?;
+                    }
+                })?;
                 if ema_msgs::registry::definition(&type_name).is_none() {
                     return Err(BagCmdError::Topic {
                         topic: name.clone(),

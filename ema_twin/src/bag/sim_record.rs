@@ -19,13 +19,13 @@ use std::path::Path;
 
 use ema_bag::{BagError, BagSummary, BagWriter, TopicId, WriterOptions};
 use ema_model::scenarios::{CommandSchedule, SampleHook, ScheduledInput, TimedCommand};
-use ema_model::Twin;
+use ema_model::{InputError, Twin};
 use ema_msgs::std_types::{Clock, Float64, Header};
 use ema_msgs::topics as interface;
 use ema_msgs::RosType;
 
 use super::play;
-use super::suite::{self, to_cdr};
+use super::suite;
 use super::BagCmdError;
 use crate::config::{NodeParams, TimeMode};
 use crate::node::clock::TimeBase;
@@ -34,6 +34,7 @@ use crate::node::diagnostics::Diagnostics;
 use crate::node::model::Snapshot;
 use crate::node::timing::{Schedule, TimingStats};
 use crate::node::topics::{self, Templates};
+use ema_ros::cdr::to_cdr;
 
 /// A bag's commands as a schedule, and how many of each.
 pub fn load_commands(bag: &Path) -> Result<(CommandSchedule, u64, u64), BagCmdError> {
@@ -54,10 +55,11 @@ pub fn load_commands(bag: &Path) -> Result<(CommandSchedule, u64, u64), BagCmdEr
     }
     let mut commands = Vec::with_capacity(messages.len());
     for m in &messages {
-        let value = suite::float64_from_cdr(&m.data).map_err(|reason| BagCmdError::Invalid {
-            path: bag.to_path_buf(),
-            reason,
-        })?;
+        let value =
+            ema_ros::cdr::float64_from_cdr(&m.data).map_err(|reason| BagCmdError::Invalid {
+                path: bag.to_path_buf(),
+                reason: reason.to_string(),
+            })?;
         commands.push(TimedCommand {
             t: m.offset_ns as f64 * 1e-9,
             input: inputs[m.topic],
@@ -100,7 +102,18 @@ pub struct SimRecorder {
     templates: Templates,
     diagnostics: Diagnostics,
     inputs: [RefCell<InputStats>; 2],
-    error: Option<String>,
+    error: Option<WriteError>,
+}
+
+/// The first failure to write a sample of the `--record` bag.
+#[derive(Debug, thiserror::Error)]
+enum WriteError {
+    /// The message did not serialise.
+    #[error(transparent)]
+    Cdr(#[from] ema_ros::cdr::CdrError),
+    /// The bag writer failed.
+    #[error(transparent)]
+    Bag(#[from] BagError),
 }
 
 impl SimRecorder {
@@ -127,7 +140,7 @@ impl SimRecorder {
             let info =
                 suite::topic_info(name, type_name, qos).map_err(|reason| BagCmdError::Topic {
                     topic: name.to_owned(),
-                    reason,
+                    reason: reason.to_string(),
                 })?;
             Ok(writer.add_topic(info)?)
         };
@@ -167,12 +180,14 @@ impl SimRecorder {
         })
     }
 
-    fn put(&mut self, id: TopicId, ns: i64, bytes: Result<Vec<u8>, String>) {
+    fn put(&mut self, id: TopicId, ns: i64, bytes: Result<Vec<u8>, ema_ros::cdr::CdrError>) {
         if self.error.is_some() {
             return;
         }
         let t = ns.max(0) as u64;
-        let r = bytes.and_then(|b| self.writer.write(id, t, t, &b).map_err(|e| e.to_string()));
+        let r = bytes
+            .map_err(WriteError::from)
+            .and_then(|b| Ok(self.writer.write(id, t, t, &b)?));
         if let Err(e) = r {
             self.error = Some(e);
         }
@@ -216,7 +231,7 @@ impl SampleHook for SimRecorder {
             return;
         };
         let t = twin.time();
-        let mut applied: Vec<(TimedCommand, Result<(), String>)> = Vec::new();
+        let mut applied: Vec<(TimedCommand, Result<(), InputError>)> = Vec::new();
         schedule.apply_due_with(twin, t, &mut |c, r| applied.push((*c, r)));
         self.schedule = Some(schedule);
         for (c, answer) in applied {
@@ -235,7 +250,7 @@ impl SampleHook for SimRecorder {
                     Err(reason) => {
                         s.refused += 1;
                         s.last_refused = true;
-                        s.last_refusal = Some(reason.clone());
+                        s.last_refusal = Some(reason.to_string());
                     }
                 }
             }

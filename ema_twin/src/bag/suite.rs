@@ -25,9 +25,13 @@ pub fn offered_qos() -> BagQos {
 /// The rosbag2 description of topic `name` (fully qualified) of type
 /// `type_name`: its full `ros2msg` definition and RIHS01 hash from the
 /// `ema_msgs` registry.
-pub fn topic_info(name: &str, type_name: &str, qos: BagQos) -> Result<TopicInfo, String> {
-    let schema_text = ema_msgs::registry::ros2msg_schema(type_name).map_err(|e| e.to_string())?;
-    let type_hash = ema_msgs::registry::type_hash(type_name).map_err(|e| e.to_string())?;
+pub fn topic_info(
+    name: &str,
+    type_name: &str,
+    qos: BagQos,
+) -> Result<TopicInfo, ema_msgs::registry::RegistryError> {
+    let schema_text = ema_msgs::registry::ros2msg_schema(type_name)?;
+    let type_hash = ema_msgs::registry::type_hash(type_name)?;
     Ok(TopicInfo {
         name: name.to_owned(),
         type_name: type_name.to_owned(),
@@ -37,60 +41,9 @@ pub fn topic_info(name: &str, type_name: &str, qos: BagQos) -> Result<TopicInfo,
     })
 }
 
-/// The ROS type name of a DDS type name `pkg::msg::dds_::Type_`.
-pub fn ros_type_of_dds(dds: &str) -> Option<String> {
-    let (pkg, rest) = dds.split_once("::msg::dds_::")?;
-    let base = rest.strip_suffix('_')?;
-    (!pkg.is_empty() && !base.is_empty()).then(|| format!("{pkg}/msg/{base}"))
-}
-
-/// Serialises `m` as little-endian CDR with its encapsulation header, the
-/// bytes a ROS 2 publisher puts on the wire and rosbag2 stores.
-pub fn to_cdr<M: serde::Serialize>(m: &M) -> Result<Vec<u8>, String> {
-    let body = rustdds::cdr_encoding::to_vec::<M, byteorder::LittleEndian>(m)
-        .map_err(|e| e.to_string())?;
-    let mut v = Vec::with_capacity(4 + body.len());
-    v.extend_from_slice(&[0x00, 0x01, 0x00, 0x00]);
-    v.extend_from_slice(&body);
-    Ok(v)
-}
-
-/// Deserialises a message of type `M` from CDR bytes with their
-/// encapsulation header (little or big endian, as the header says).
-pub fn from_cdr<M: serde::de::DeserializeOwned>(bytes: &[u8]) -> Result<M, String> {
-    let little = super::raw::check(bytes).map_err(|e| e.to_string())?;
-    let body = &bytes[4..];
-    let decoded = if little {
-        rustdds::cdr_encoding::from_bytes::<M, byteorder::LittleEndian>(body)
-    } else {
-        rustdds::cdr_encoding::from_bytes::<M, byteorder::BigEndian>(body)
-    };
-    decoded.map(|(m, _)| m).map_err(|e| e.to_string())
-}
-
-/// Reads a `std_msgs/msg/Float64` from CDR bytes (with header); the exact
-/// size is checked (header + 8 bytes; trailing alignment padding allowed).
-pub fn float64_from_cdr(bytes: &[u8]) -> Result<f64, String> {
-    let little = super::raw::check(bytes).map_err(|e| e.to_string())?;
-    if bytes.len() < 12 || bytes.len() > 16 {
-        return Err(format!(
-            "{} bytes is not a std_msgs/msg/Float64 (4-byte header + 8-byte float64)",
-            bytes.len()
-        ));
-    }
-    let mut b = [0u8; 8];
-    b.copy_from_slice(&bytes[4..12]);
-    Ok(if little {
-        f64::from_le_bytes(b)
-    } else {
-        f64::from_be_bytes(b)
-    })
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use ema_msgs::std_types::Float64;
 
     #[test]
     fn every_suite_type_has_a_schema_and_hash() {
@@ -111,18 +64,5 @@ mod tests {
         assert_eq!(t.type_name, "ema_msgs/msg/MonitorFlags");
         // the twin's own flags stay in as well
         assert!(SUITE_TOPICS.iter().any(|t| t.name == "ema/monitor_flags"));
-    }
-
-    #[test]
-    fn float64_round_trips_through_cdr() {
-        let b = to_cdr(&Float64 { data: -0.125 }).unwrap();
-        assert_eq!(b.len(), 12);
-        assert_eq!(float64_from_cdr(&b).unwrap(), -0.125);
-        assert!(float64_from_cdr(&b[..10]).is_err());
-        assert_eq!(
-            ros_type_of_dds("sensor_msgs::msg::dds_::JointState_").as_deref(),
-            Some("sensor_msgs/msg/JointState")
-        );
-        assert_eq!(ros_type_of_dds("Foo"), None);
     }
 }

@@ -13,6 +13,7 @@
 use std::cell::RefCell;
 use std::time::{Duration, Instant};
 
+use ema_model::InputError;
 use ema_msgs::std_types::Float64;
 use ema_ros::ros2_client::Subscription;
 use ema_ros::{qos, RosError, RosNode};
@@ -57,6 +58,17 @@ impl Input {
             Input::Load => "N·m",
         }
     }
+}
+
+/// Why a command value was not applied.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum Refusal {
+    /// The model refused the value (nothing changed).
+    #[error(transparent)]
+    Input(#[from] InputError),
+    /// The model thread did not answer.
+    #[error(transparent)]
+    Unanswered(#[from] super::model::Unanswered),
 }
 
 /// Counters of one input.
@@ -108,7 +120,7 @@ impl InputStats {
     }
 
     /// Records the model's answer to value `v`; logs per burst.
-    pub fn record(&mut self, v: f64, answer: &Result<(), String>, logger: &Logger) {
+    pub fn record(&mut self, v: f64, answer: &Result<(), Refusal>, logger: &Logger) {
         let now = Instant::now();
         match answer {
             Ok(()) => {
@@ -140,6 +152,7 @@ impl InputStats {
                 self.refused += 1;
                 self.last_refused = true;
                 self.last_refusal_at = Some(now);
+                let reason = reason.to_string();
                 if self.last_refusal.as_deref() != Some(reason.as_str()) {
                     self.last_refusal = Some(reason.clone());
                 }
@@ -204,9 +217,13 @@ async fn forward(
             Input::Load => model.call(|r| Request::LoadCmd(v, r)).await,
         };
         match answer {
-            Ok(answer) => stats.borrow_mut().record(v, &answer, logger),
+            Ok(answer) => stats
+                .borrow_mut()
+                .record(v, &answer.map_err(Refusal::Input), logger),
             Err(e) => {
-                stats.borrow_mut().record(v, &Err(e.to_string()), logger);
+                stats
+                    .borrow_mut()
+                    .record(v, &Err(Refusal::Unanswered(e)), logger);
                 if e == super::model::Unanswered::Stopped {
                     return;
                 }
@@ -228,7 +245,10 @@ mod tests {
         for _ in 0..5 {
             s.record(
                 f64::NAN,
-                &Err("flap_cmd = NaN is not finite".into()),
+                &Err(Refusal::Input(InputError::NonFinite {
+                    what: "flap_cmd",
+                    value: f64::NAN,
+                })),
                 &logger,
             );
         }

@@ -79,8 +79,8 @@ pub enum NodeError {
     #[error(transparent)]
     Model(#[from] ema_model::ParamError),
     /// `node.fault_at_start` could not arm the scenario's fault.
-    #[error("{0}")]
-    Fault(String),
+    #[error("node.fault_at_start: {0}")]
+    Fault(ema_model::fault::FaultError),
     /// The model thread could not start.
     #[error("cannot start the model thread: {0}")]
     Thread(#[from] std::io::Error),

@@ -28,10 +28,10 @@ use std::sync::Arc;
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-use ema_model::fault::{HardoverKind, HardoverRequest};
+use ema_model::fault::{FaultError, HardoverKind, HardoverRequest};
 use ema_model::mon::{MonitorId, MonitorStates};
 use ema_model::params::HardoverMode;
-use ema_model::{Sample, Twin};
+use ema_model::{InputError, Sample, Twin};
 use ema_msgs::srv::{InjectFaultRequest, InjectFaultResponse};
 use ema_msgs::std_types::TriggerResponse;
 use smol::channel::{Sender, TrySendError};
@@ -57,9 +57,9 @@ pub type Reply<T> = Sender<T>;
 #[derive(Debug)]
 pub enum Request {
     /// New raw flap command [rad]; the reply is the model's refusal, if any.
-    FlapCmd(f64, Reply<Result<(), String>>),
+    FlapCmd(f64, Reply<Result<(), InputError>>),
     /// New extra output load [N·m]; the reply is the model's refusal, if any.
-    LoadCmd(f64, Reply<Result<(), String>>),
+    LoadCmd(f64, Reply<Result<(), InputError>>),
     /// Arm a hardover.
     InjectFault(InjectFaultRequest, Reply<InjectFaultResponse>),
     /// Back to the initial state.
@@ -408,11 +408,11 @@ impl<S: StateSink> ModelLoop<S> {
         match request {
             Request::FlapCmd(v, reply) => {
                 self.command_seen = true;
-                let _ = reply.try_send(self.twin.set_flap_cmd(v).map_err(|e| e.to_string()));
+                let _ = reply.try_send(self.twin.set_flap_cmd(v));
             }
             Request::LoadCmd(v, reply) => {
                 self.command_seen = true;
-                let _ = reply.try_send(self.twin.set_load_extra(v).map_err(|e| e.to_string()));
+                let _ = reply.try_send(self.twin.set_load_extra(v));
             }
             Request::InjectFault(req, reply) => {
                 let _ = reply.try_send(self.inject(&req));
@@ -479,7 +479,7 @@ impl<S: StateSink> ModelLoop<S> {
 /// `hardover_seed`) with no delay, as `node.fault_at_start` asks: on a twin
 /// that has not stepped yet it acts from sample 0, as in `ema_twin
 /// transient`. Returns `t_FI` [s of model time].
-pub fn arm_scenario_fault(twin: &mut Twin) -> Result<f64, String> {
+pub fn arm_scenario_fault(twin: &mut Twin) -> Result<f64, FaultError> {
     let sc = &twin.params().scenario;
     let request = HardoverRequest {
         kind: match sc.hardover {
@@ -492,7 +492,6 @@ pub fn arm_scenario_fault(twin: &mut Twin) -> Result<f64, String> {
         delay: 0.0,
     };
     twin.arm_fault(&request)
-        .map_err(|e| format!("node.fault_at_start: {e}"))
 }
 
 #[cfg(test)]
@@ -575,7 +574,7 @@ mod tests {
         );
         assert_eq!(first[1].node_ns, 1_000_000);
         let refused = smol::block_on(handle.call(|r| Request::FlapCmd(f64::NAN, r))).unwrap();
-        assert!(refused.unwrap_err().contains("not finite"));
+        assert!(matches!(refused.unwrap_err(), InputError::NonFinite { .. }));
         smol::block_on(handle.call(|r| Request::FlapCmd(0.01, r)))
             .unwrap()
             .unwrap();

@@ -10,13 +10,13 @@
 //! Messages are the `ema_msgs` types, (de)serialised as CDR by
 //! [`crate::bag::suite`], the recorder's and player's own codec.
 
-use crate::bag::suite::{from_cdr, to_cdr};
 use crate::offline::OfflineError;
 use ema_analysis::identify::Series;
 use ema_bag::{BagReader, BagWriter, QosProfile, TopicInfo, WriterOptions};
 use ema_msgs::msg::MotorCurrents;
 use ema_msgs::registry;
 use ema_msgs::std_types::{Header, JointState, Time};
+use ema_ros::cdr::{from_cdr, to_cdr, CdrError};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -279,19 +279,35 @@ fn header(ns: u64) -> Header {
     }
 }
 
+/// Why a recorded sample cannot be read.
+#[derive(Debug, thiserror::Error)]
+enum SampleError {
+    /// Not a message of the topic's type.
+    #[error(transparent)]
+    Cdr(#[from] CdrError),
+    /// A negative or malformed stamp.
+    #[error("stamp {sec} s {nanosec} ns is not a valid time")]
+    Stamp {
+        /// Seconds.
+        sec: i32,
+        /// Nanoseconds.
+        nanosec: u32,
+    },
+}
+
 /// The stamp of `h` [ns]; a negative or malformed time is an error.
-fn stamp_ns(h: &Header) -> Result<u64, String> {
+fn stamp_ns(h: &Header) -> Result<u64, SampleError> {
     let t = &h.stamp;
     if t.sec < 0 || t.nanosec >= 1_000_000_000 {
-        return Err(format!(
-            "stamp {} s {} ns is not a valid time",
-            t.sec, t.nanosec
-        ));
+        return Err(SampleError::Stamp {
+            sec: t.sec,
+            nanosec: t.nanosec,
+        });
     }
     Ok(t.as_nanos() as u64)
 }
 
-fn encode_joints(s: &Series, k: usize, ns: u64) -> Result<Vec<u8>, String> {
+fn encode_joints(s: &Series, k: usize, ns: u64) -> Result<Vec<u8>, CdrError> {
     let m = JointState {
         header: header(ns),
         name: vec!["ema_motor".into(), "ema_output".into()],
@@ -302,7 +318,7 @@ fn encode_joints(s: &Series, k: usize, ns: u64) -> Result<Vec<u8>, String> {
     to_cdr(&m)
 }
 
-fn encode_currents(s: &Series, k: usize, ns: u64) -> Result<Vec<u8>, String> {
+fn encode_currents(s: &Series, k: usize, ns: u64) -> Result<Vec<u8>, CdrError> {
     let [ia, ib, ic] = s.i_abc[k];
     let m = MotorCurrents {
         header: header(ns),
@@ -322,7 +338,7 @@ fn encode_currents(s: &Series, k: usize, ns: u64) -> Result<Vec<u8>, String> {
     to_cdr(&m)
 }
 
-fn decode_joints(buf: &[u8]) -> Result<Joints, String> {
+fn decode_joints(buf: &[u8]) -> Result<Joints, SampleError> {
     let m: JointState = from_cdr(buf)?;
     Ok(Joints {
         stamp_ns: stamp_ns(&m.header)?,
@@ -333,7 +349,7 @@ fn decode_joints(buf: &[u8]) -> Result<Joints, String> {
     })
 }
 
-fn decode_currents(buf: &[u8]) -> Result<Currents, String> {
+fn decode_currents(buf: &[u8]) -> Result<Currents, SampleError> {
     let m: MotorCurrents = from_cdr(buf)?;
     Ok(Currents {
         stamp_ns: stamp_ns(&m.header)?,

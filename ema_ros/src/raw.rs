@@ -16,7 +16,7 @@
 //! RIHS01 hash in USER_DATA (`typehash=RIHS01_…;`) where the `ema_msgs`
 //! registry knows the type.
 
-use ema_ros::ros2_client::{Context, MessageTypeName, Name, Node, QosProfile};
+use ros2_client::{Context, MessageTypeName, Name, Node, QosProfile};
 use rustdds::no_key::{DataWriter, DeserializerAdapter, SerializerAdapter, SimpleDataReader};
 use rustdds::{QosPolicies, RepresentationIdentifier};
 
@@ -33,6 +33,34 @@ pub enum RawError {
     /// Not plain CDR.
     #[error("encapsulation {0:02x?} is not CDR_BE (00 00) or CDR_LE (00 01)")]
     Encoding([u8; 2]),
+}
+
+/// Why a raw reader or writer cannot be made.
+#[derive(Debug, thiserror::Error)]
+pub enum RawEntityError {
+    /// The type name is not `pkg/msg/Type`.
+    #[error("type {0:?} is not pkg/msg/Type")]
+    TypeName(String),
+    /// The topic name is not a ROS name.
+    #[error("topic name {name:?}: {reason}")]
+    TopicName {
+        /// The name.
+        name: String,
+        /// What `ros2-client` said.
+        reason: String,
+    },
+    /// DDS refused an entity.
+    #[error("{entity} for {name} [{type_name}]: {reason}")]
+    Dds {
+        /// Which entity: topic, subscriber, reader, publisher, writer.
+        entity: &'static str,
+        /// The topic.
+        name: String,
+        /// Its type.
+        type_name: String,
+        /// What RustDDS said.
+        reason: String,
+    },
 }
 
 const CDR_LE: [u8; 2] = [0x00, 0x01];
@@ -120,20 +148,37 @@ fn dds_topic(
     name: &str,
     type_name: &str,
     qos: &QosProfile,
-) -> Result<rustdds::Topic, String> {
+) -> Result<rustdds::Topic, RawEntityError> {
     let mut parts = type_name.split('/');
     let (pkg, base) = match (parts.next(), parts.next(), parts.next(), parts.next()) {
         (Some(p), Some("msg"), Some(b), None) => (p, b),
-        _ => return Err(format!("type {type_name:?} is not pkg/msg/Type")),
+        _ => return Err(RawEntityError::TypeName(type_name.to_owned())),
     };
-    let ros_name = Name::parse(name).map_err(|e| format!("topic name {name:?}: {e}"))?;
+    let ros_name = Name::parse(name).map_err(|e| RawEntityError::TopicName {
+        name: name.to_owned(),
+        reason: e.to_string(),
+    })?;
     // The RIHS01 hash, announced in discovery as the nodes' endpoints do,
     // where the `ema_msgs` registry knows the type (its own and the std
     // types of the suite); other types go without, as before.
-    let ros_type = ema_ros::node::message_type_name_of(type_name)
+    let ros_type = crate::node::message_type_name_of(type_name)
         .unwrap_or_else(|_| MessageTypeName::new(pkg, base));
     node.create_topic(&ros_name, ros_type, qos)
-        .map_err(|e| format!("topic {name} [{type_name}]: {e}"))
+        .map_err(|e| dds_error("topic", name, type_name, e))
+}
+
+fn dds_error(
+    entity: &'static str,
+    name: &str,
+    type_name: &str,
+    e: impl std::fmt::Display,
+) -> RawEntityError {
+    RawEntityError::Dds {
+        entity,
+        name: name.to_owned(),
+        type_name: type_name.to_owned(),
+        reason: e.to_string(),
+    }
 }
 
 /// A raw reader of `name` [`type_name`] with `qos`.
@@ -143,15 +188,15 @@ pub fn reader(
     name: &str,
     type_name: &str,
     qos: &QosProfile,
-) -> Result<RawReader, String> {
+) -> Result<RawReader, RawEntityError> {
     let topic = dds_topic(node, name, type_name, qos)?;
     let policies = QosPolicies::from(qos);
     let sub = context
         .domain_participant()
         .create_subscriber(&policies)
-        .map_err(|e| format!("subscriber for {name}: {e}"))?;
+        .map_err(|e| dds_error("subscriber", name, type_name, e))?;
     sub.create_simple_datareader_no_key::<RawCdr, RawCdrAdapter>(&topic, Some(policies))
-        .map_err(|e| format!("reader of {name} [{type_name}]: {e}"))
+        .map_err(|e| dds_error("reader", name, type_name, e))
 }
 
 /// A raw writer of `name` [`type_name`] with `qos`.
@@ -161,16 +206,16 @@ pub fn writer(
     name: &str,
     type_name: &str,
     qos: &QosProfile,
-) -> Result<RawWriter, String> {
+) -> Result<RawWriter, RawEntityError> {
     let topic = dds_topic(node, name, type_name, qos)?;
     let policies = QosPolicies::from(qos);
     let publisher = context
         .domain_participant()
         .create_publisher(&policies)
-        .map_err(|e| format!("publisher for {name}: {e}"))?;
+        .map_err(|e| dds_error("publisher", name, type_name, e))?;
     publisher
         .create_datawriter_no_key::<RawCdr, RawCdrAdapter>(&topic, Some(policies))
-        .map_err(|e| format!("writer of {name} [{type_name}]: {e}"))
+        .map_err(|e| dds_error("writer", name, type_name, e))
 }
 
 #[cfg(test)]
