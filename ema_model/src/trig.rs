@@ -1,5 +1,6 @@
 //! Cheap, accurate trigonometry for the 10 kHz loop: one `sin_cos` per
-//! control period, everything else by rotation of a known phasor.
+//! control period, everything else by rotation of a known phasor; and the
+//! two scalar helpers the loop uses with it (rounding, symmetric clamp).
 
 use std::f64::consts::TAU;
 
@@ -82,18 +83,16 @@ impl PowerTable {
         32 - n.leading_zeros()
     }
 
-    /// `z^n` for `n < 2^bits` of the table.
+    /// `z^n` for `n < 2^bits` of the table: the product, from `1`, of the
+    /// squares of the set bits of `n` in ascending order (the loop visits
+    /// only the set bits, `trailing_zeros` of what is left).
     #[inline]
     pub fn pow(&self, n: u32) -> Phasor {
         let mut r = Phasor { c: 1.0, s: 0.0 };
         let mut m = n;
-        let mut k = 0;
         while m != 0 {
-            if m & 1 == 1 {
-                r = r * self.sq[k];
-            }
-            m >>= 1;
-            k += 1;
+            r = r * self.sq[m.trailing_zeros() as usize];
+            m &= m - 1;
         }
         r
     }
@@ -135,9 +134,36 @@ pub fn round_fast(x: f64) -> f64 {
     }
 }
 
+/// `x.clamp(-a, a)` for a bound `a >= 0`: the comparisons of `f64::clamp`
+/// in the same order (so the same result for every `x`, NaN and signed
+/// zeros included) without its `min <= max` assertion, which costs a
+/// compare and a branch per call at ~15 clamps a control period. The
+/// bounds are validated parameters, so the assertion never fired.
+#[inline(always)]
+pub fn clamp_sym(x: f64, a: f64) -> f64 {
+    let mut y = x;
+    if y < -a {
+        y = -a;
+    }
+    if y > a {
+        y = a;
+    }
+    y
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn clamp_sym_matches_clamp() {
+        for a in [0.0, 0.5, 28.0] {
+            for x in [-30.0, -28.0, -0.5, -0.0, 0.0, 1e-300, 0.5, 27.9, 28.0, 1e9] {
+                assert_eq!(clamp_sym(x, a).to_bits(), x.clamp(-a, a).to_bits());
+            }
+            assert!(clamp_sym(f64::NAN, a).is_nan());
+        }
+    }
 
     #[test]
     fn rotation_matches_sin_cos() {

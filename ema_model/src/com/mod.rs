@@ -9,7 +9,7 @@ pub mod voltage_limit;
 
 use crate::params::{ModelParams, VoltageLimit};
 use crate::sensors::SensorReadings;
-use crate::trig::Phasor;
+use crate::trig::{clamp_sym, Phasor};
 use pi::Pi;
 use ses::Ses;
 use shaping::CommandShaper;
@@ -100,7 +100,7 @@ impl ComLane {
         let omega_dem = self.pos.step(theta_dem - s.theta_o_com);
         let iq_spd = self.spd.step(omega_dem - s.omega_m_com);
         let iq_ses = self.ses.step(s.theta_m_com, s.theta_o_com);
-        let iq_ref = (iq_spd + iq_ses).clamp(-self.iq_max, self.iq_max);
+        let iq_ref = clamp_sym(iq_spd + iq_ses, self.iq_max);
         let id_ref = 0.0;
         let (sin_e, cos_e) = (z_e.s, z_e.c);
         let (id, iq) = foc::park(&s.i_abc, cos_e, sin_e);
@@ -108,12 +108,12 @@ impl ComLane {
         let (ud, uq) = (self.cur_d.raw(ed), self.cur_q.raw(eq));
         let lim = self.cur_q.limit();
         let (yd, yq) = match self.v_limit {
-            VoltageLimit::PerAxis => (ud.clamp(-lim, lim), uq.clamp(-lim, lim)),
+            VoltageLimit::PerAxis => (clamp_sym(ud, lim), clamp_sym(uq, lim)),
             VoltageLimit::Vector => voltage_limit::limit(
                 VoltageLimit::Vector,
                 self.v_dc,
-                ud.clamp(-lim, lim),
-                uq.clamp(-lim, lim),
+                clamp_sym(ud, lim),
+                clamp_sym(uq, lim),
             ),
         };
         self.cur_d.integrate(ed, ud, yd);

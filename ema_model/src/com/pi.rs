@@ -13,6 +13,7 @@
 //! i.e. `u` relaxes to `Y + e/Kaw`, the back-calculation equilibrium.
 
 use crate::params::PiParams;
+use crate::trig::clamp_sym;
 
 /// A PI regulator with back-calculation anti-windup.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -76,7 +77,7 @@ impl Pi {
     #[inline]
     pub fn step(&mut self, e: f64) -> f64 {
         let u = self.raw(e);
-        let y = u.clamp(-self.limit, self.limit);
+        let y = clamp_sym(u, self.limit);
         self.integrate(e, u, y);
         y
     }

@@ -1,6 +1,8 @@
 //! Command shaping (§4.2 `[A12]`): saturation to `±θcmd_max`, then a rate
 //! limit `±θ̇cmd_max` per sample.
 
+use crate::trig::clamp_sym;
+
 /// Position-demand shaper.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CommandShaper {
@@ -24,8 +26,8 @@ impl CommandShaper {
     /// One sample toward the raw command `cmd` [rad] → `θdem` [rad].
     #[inline]
     pub fn step(&mut self, cmd: f64) -> f64 {
-        let target = cmd.clamp(-self.max, self.max);
-        let d = (target - self.theta_dem).clamp(-self.step_max, self.step_max);
+        let target = clamp_sym(cmd, self.max);
+        let d = clamp_sym(target - self.theta_dem, self.step_max);
         self.theta_dem += d;
         self.theta_dem
     }

@@ -2,6 +2,7 @@
 //! physical vector limit `|v| ≤ Vdc/√3`.
 
 use crate::params::VoltageLimit;
+use crate::trig::clamp_sym;
 
 /// The vector limit `|v| ≤ Vdc/√3` [V] of `VoltageLimit::Vector`.
 #[inline]
@@ -13,7 +14,7 @@ pub fn vector_max(v_dc: f64) -> f64 {
 #[inline]
 pub fn limit(kind: VoltageLimit, v_dc: f64, vd: f64, vq: f64) -> (f64, f64) {
     match kind {
-        VoltageLimit::PerAxis => (vd.clamp(-v_dc, v_dc), vq.clamp(-v_dc, v_dc)),
+        VoltageLimit::PerAxis => (clamp_sym(vd, v_dc), clamp_sym(vq, v_dc)),
         VoltageLimit::Vector => {
             let vmax = vector_max(v_dc);
             let m = (vd * vd + vq * vq).sqrt();

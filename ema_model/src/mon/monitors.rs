@@ -172,6 +172,10 @@ pub struct MonitorBank {
     sustained: SustainedDeviation,
     d_axis: DAxisReplica,
     first: Option<MonitorId>,
+    /// The last update interval, in [ns] and in [s] (`dt_ns · 1e-9`,
+    /// cached: the interval is the same `Ts` at every update of the MON
+    /// lane, and the integer-to-float conversion is not free at 10 kHz).
+    dt: (u64, f64),
 }
 
 impl MonitorBank {
@@ -246,6 +250,7 @@ impl MonitorBank {
                 m.d_command_tau,
             ),
             first: None,
+            dt: (0, 0.0),
         }
     }
 
@@ -254,7 +259,10 @@ impl MonitorBank {
     /// this update did.
     #[inline]
     pub fn update(&mut self, x: &MonitorInputs, dt_ns: u64) -> Option<MonitorId> {
-        let dt = dt_ns as f64 * 1e-9;
+        if dt_ns != self.dt.0 {
+            self.dt = (dt_ns, dt_ns as f64 * 1e-9);
+        }
+        let dt = self.dt.1;
         let omega_o = x.omega_o.filter(|v| v.is_finite());
         let osm = omega_o.map(|w| match &mut self.osm_filter {
             Some(f) => f.step_dt(w, dt),
@@ -279,42 +287,43 @@ impl MonitorBank {
         } else {
             None
         };
+        // The monitored values in bank order, NaN for a missing one: the bank
+        // holds `ALL` and then `ADDED` (see `new`), so position `k` is always
+        // the same monitor and no per-monitor dispatch on the id is needed; a
+        // missing and a non-finite value are both stale, so NaN stands for
+        // `None` without an `Option` per monitor.
+        let nan = f64::NAN;
+        let values: [f64; MAX_MONITORS] = [
+            osm.map_or(nan, f64::abs),
+            x.iq.map_or(nan, f64::abs),
+            x.i_sum.map_or(nan, f64::abs),
+            x.delta.map_or(nan, f64::abs),
+            x.pos_error.map_or(nan, f64::abs),
+            x.temperature.unwrap_or(nan),
+            omega_r
+                .zip(x.pos_error)
+                .map_or(nan, |(w, e)| speed_away(w, e, eps_r)),
+            x.i_mag.unwrap_or(nan),
+            sustained.unwrap_or(nan),
+            d_command.unwrap_or(nan),
+        ];
         let mut newly_first = None;
-        let n = self.states.len;
-        for (st, pe) in self.states.states[..n]
-            .iter_mut()
-            .zip(self.persist.iter_mut())
-        {
-            let v = match st.id {
-                MonitorId::OverSpeed => osm.map(f64::abs),
-                MonitorId::OverCurrent => x.iq.map(f64::abs),
-                MonitorId::CurrentsConsistency => x.i_sum.map(f64::abs),
-                MonitorId::MechanicalConsistency => x.delta.map(f64::abs),
-                MonitorId::PositionDeviation => x.pos_error.map(f64::abs),
-                MonitorId::OverTemperature => x.temperature,
-                MonitorId::Runaway => omega_r
-                    .zip(x.pos_error)
-                    .map(|(w, e)| speed_away(w, e, eps_r)),
-                MonitorId::CurrentMagnitude => x.i_mag,
-                MonitorId::SustainedDeviation => sustained,
-                MonitorId::DAxisCommand => d_command,
-            };
-            match v.filter(|v| v.is_finite()) {
-                Some(v) => {
-                    st.stale = false;
-                    st.value = v;
-                    st.symptom = v > st.limit;
-                    if pe.update_value(v, st.limit, dt_ns) && self.first.is_none() {
-                        self.first = Some(st.id);
-                        newly_first = Some(st.id);
-                    }
+        let n = self.states.len.min(MAX_MONITORS);
+        for (k, &v) in values.iter().enumerate().take(n) {
+            let (st, pe) = (&mut self.states.states[k], &mut self.persist[k]);
+            if v.is_finite() {
+                st.stale = false;
+                st.value = v;
+                st.symptom = v > st.limit;
+                if pe.update_value(v, st.limit, dt_ns) && self.first.is_none() {
+                    self.first = Some(st.id);
+                    newly_first = Some(st.id);
                 }
-                None => {
-                    pe.forget();
-                    st.stale = true;
-                    st.value = f64::NAN;
-                    st.symptom = false;
-                }
+            } else {
+                pe.forget();
+                st.stale = true;
+                st.value = f64::NAN;
+                st.symptom = false;
             }
             st.counter = pe.counter();
             st.confirmed = pe.confirmed();

@@ -2,7 +2,7 @@
 
 use crate::params::{SensorChannelParams, SensorProfile};
 use crate::rng::Rng;
-use crate::trig::round_fast;
+use crate::trig::{clamp_sym, round_fast};
 use std::f64::consts::{PI, TAU};
 
 /// What happens at the end of the range.
@@ -27,11 +27,25 @@ pub fn wrap_pi(x: f64) -> f64 {
     }
 }
 
+/// The output stage of a channel: the range mode and whether it quantises
+/// (every profile but `ideal`), combined once at construction so that a
+/// read takes one branch on it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Output {
+    /// Quantise, then clip to ±range.
+    QuantiseClip,
+    /// Clip to ±range (`ideal`).
+    Clip,
+    /// Wrap into [−π, π), quantise, and wrap the step that rounds up to π.
+    WrapQuantise,
+    /// Wrap into [−π, π) (`ideal`).
+    Wrap,
+}
+
 /// A sampled sensor channel.
 #[derive(Debug, Clone)]
 pub struct Channel {
-    ideal: bool,
-    mode: RangeMode,
+    output: Output,
     range: f64,
     q: f64,
     inv_q: f64,
@@ -40,6 +54,10 @@ pub struct Channel {
     /// Once-per-turn nonlinearity amplitude and phase (`table1` profile).
     nl_amp: f64,
     nl_phase: f64,
+    /// `nl_amp != 0 || noise_sigma != 0`, decided once at construction: the
+    /// common profiles (`ideal`, `quantised` without noise) then skip both
+    /// error terms with one test per read.
+    perturbed: bool,
     rng: Rng,
 }
 
@@ -65,49 +83,61 @@ impl Channel {
         if ideal {
             bias = 0.0;
         }
+        let noise_sigma = if ideal { 0.0 } else { p.noise_sigma };
         Self {
-            ideal,
-            mode,
+            output: match (mode, ideal) {
+                (RangeMode::Clip, false) => Output::QuantiseClip,
+                (RangeMode::Clip, true) => Output::Clip,
+                (RangeMode::Wrap, false) => Output::WrapQuantise,
+                (RangeMode::Wrap, true) => Output::Wrap,
+            },
             range: p.range,
             q: p.resolution,
             inv_q: 1.0 / p.resolution,
             bias,
-            noise_sigma: if ideal { 0.0 } else { p.noise_sigma },
+            noise_sigma,
             nl_amp,
             nl_phase,
+            perturbed: nl_amp != 0.0 || noise_sigma != 0.0,
             rng,
         }
     }
 
     /// Reads the true value `x`. `turn_angle` is the sensor shaft's
     /// single-turn angle for the once-per-turn nonlinearity.
-    #[inline]
+    #[inline(always)]
     pub fn read(&mut self, x: f64, turn_angle: f64) -> f64 {
         let mut y = x + self.bias;
+        if self.perturbed {
+            y = self.perturb(y, turn_angle);
+        }
+        match self.output {
+            Output::QuantiseClip => clamp_sym(round_fast(y * self.inv_q) * self.q, self.range),
+            Output::Clip => clamp_sym(y, self.range),
+            Output::WrapQuantise => {
+                let y = round_fast(wrap_pi(y) * self.inv_q) * self.q;
+                if y >= PI {
+                    y - TAU
+                } else {
+                    y
+                }
+            }
+            Output::Wrap => wrap_pi(y),
+        }
+    }
+
+    /// Adds the once-per-turn nonlinearity `nl_amp sin(turn_angle + φ)` and
+    /// then the noise `σ N(0, 1)` to `y`, in that order (out of line: the
+    /// `table1` and noisy profiles only).
+    #[inline(never)]
+    fn perturb(&mut self, mut y: f64, turn_angle: f64) -> f64 {
         if self.nl_amp != 0.0 {
             y += self.nl_amp * (turn_angle + self.nl_phase).sin();
         }
         if self.noise_sigma != 0.0 {
             y += self.noise_sigma * self.rng.normal();
         }
-        match self.mode {
-            RangeMode::Clip => {
-                if !self.ideal {
-                    y = round_fast(y * self.inv_q) * self.q;
-                }
-                y.clamp(-self.range, self.range)
-            }
-            RangeMode::Wrap => {
-                y = wrap_pi(y);
-                if !self.ideal {
-                    y = round_fast(y * self.inv_q) * self.q;
-                    if y >= PI {
-                        y -= TAU;
-                    }
-                }
-                y
-            }
-        }
+        y
     }
 }
 
