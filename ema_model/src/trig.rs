@@ -34,7 +34,8 @@ impl Phasor {
         Self { c, s }
     }
 
-    /// `e^{jnθ}` by binary exponentiation (error ~ n ε).
+    /// `e^{jnθ}` by binary exponentiation (error ~ n ε). The square after
+    /// the highest set bit, which nothing uses, is not computed.
     #[inline]
     pub fn pow(self, mut n: u32) -> Phasor {
         let mut r = Phasor { c: 1.0, s: 0.0 };
@@ -43,8 +44,10 @@ impl Phasor {
             if n & 1 == 1 {
                 r = r * b;
             }
-            b = b * b;
             n >>= 1;
+            if n > 0 {
+                b = b * b;
+            }
         }
         r
     }

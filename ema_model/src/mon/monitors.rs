@@ -309,8 +309,11 @@ impl MonitorBank {
         ];
         let mut newly_first = None;
         let n = self.states.len.min(MAX_MONITORS);
-        for (k, &v) in values.iter().enumerate().take(n) {
-            let (st, pe) = (&mut self.states.states[k], &mut self.persist[k]);
+        for ((st, pe), &v) in self.states.states[..n]
+            .iter_mut()
+            .zip(&mut self.persist[..n])
+            .zip(&values[..n])
+        {
             if v.is_finite() {
                 st.stale = false;
                 st.value = v;

@@ -55,6 +55,11 @@ impl Persistence {
     /// Once confirmed the fault stays latched.
     #[inline]
     pub fn update(&mut self, symptom: bool, dt_ns: u64) -> bool {
+        if !symptom && self.acc_ns == 0 && self.limit_ns > 0 {
+            // The usual state: nothing accumulated and no symptom. Both
+            // rules keep 0, and 0 confirms only with a zero limit.
+            return false;
+        }
         if symptom {
             self.acc_ns = self.acc_ns.saturating_add(dt_ns);
         } else {
@@ -76,8 +81,14 @@ impl Persistence {
     /// to `v1` (module doc). Returns true when this update confirms.
     #[inline]
     pub fn update_value(&mut self, v1: f64, limit: f64, dt_ns: u64) -> bool {
+        if dt_ns <= self.ts_ns {
+            // Within one Ts (the MON lane, every sample): the plain rule;
+            // the previous value only matters to a longer interval.
+            self.last = v1;
+            return self.update(v1 > limit, dt_ns);
+        }
         let v0 = std::mem::replace(&mut self.last, v1);
-        if dt_ns <= self.ts_ns || !v0.is_finite() {
+        if !v0.is_finite() {
             return self.update(v1 > limit, dt_ns);
         }
         let (a0, a1) = (v0 > limit, v1 > limit);
