@@ -24,7 +24,14 @@ pub fn sliding(omega: f64, t_sf: f64, omega_sf: f64) -> f64 {
 /// (`Tsfo/ωsfo` on `Jo`) stable at any step.
 #[inline]
 pub fn solve_dissipative(b: f64, k: f64, c: f64, t_sf: f64, omega_sf: f64) -> f64 {
-    let stick = b / (1.0 + k * (c + t_sf / omega_sf));
+    solve_dissipative_with(b, k, c, t_sf, omega_sf, t_sf / omega_sf)
+}
+
+/// [`solve_dissipative`] with the sticking slope `Tsf/ωsf` [N·m·s/rad]
+/// given (`ratio`, a constant of the shaft that the plant divides once).
+#[inline]
+pub fn solve_dissipative_with(b: f64, k: f64, c: f64, t_sf: f64, omega_sf: f64, ratio: f64) -> f64 {
+    let stick = b / (1.0 + k * (c + ratio));
     if stick.abs() <= omega_sf {
         stick
     } else {

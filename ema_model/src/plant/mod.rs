@@ -106,6 +106,17 @@ struct Consts {
     r_th: f64,
     t_amb: f64,
     thermal_decay: f64,
+    /// Quotients of the constants above that the sub-step needs, divided
+    /// once here (the same divisions of the same values, so the same
+    /// results): `L/(h/2)` [Ω], `(h/2)/Jm`, `h/Jm`, `(h/2)/Jo`, `h/Jo`
+    /// [s/(kg·m²)], `Tsfm/ωsfm`, `Tsfo/ωsfo` [N·m·s/rad].
+    l_hh: f64,
+    hh_jm: f64,
+    h_jm: f64,
+    hh_jo: f64,
+    h_jo: f64,
+    sf_ratio_m: f64,
+    sf_ratio_o: f64,
     /// Cogging harmonics.
     cogging: Cogging,
 }
@@ -198,6 +209,24 @@ impl Plant {
             t_amb: p.thermal.t_amb,
             thermal_decay: (-p.sim.ts / (p.thermal.r_th * p.thermal.c_th)).exp(),
             cogging: Cogging::new(m),
+            l_hh: 0.0,
+            hh_jm: 0.0,
+            h_jm: 0.0,
+            hh_jo: 0.0,
+            h_jo: 0.0,
+            sf_ratio_m: 0.0,
+            sf_ratio_o: 0.0,
+        };
+        let hh = 0.5 * c.h;
+        let c = Consts {
+            l_hh: c.l / hh,
+            hh_jm: hh / c.j_m,
+            h_jm: c.h / c.j_m,
+            hh_jo: hh / c.j_o,
+            h_jo: c.h / c.j_o,
+            sf_ratio_m: c.t_sfm / c.omega_sfm,
+            sf_ratio_o: c.t_sfo / c.omega_sfo,
+            ..c
         };
         Self {
             c,
@@ -302,11 +331,11 @@ impl Plant {
         );
     }
 
-    /// Half a step of the currents; `z` is `e^{−j nd (θm,mid − θm(t_k))}`,
+    /// Half a step `h/2` of the currents; `z` is `e^{−j nd (θm,mid − θm(t_k))}`,
     /// the rotation of the held vector into the rotor frame at this half
     /// step's middle (used with the stationary hold).
-    #[inline]
-    fn electrical(&mut self, input: &PlantInput, r: f64, dt: f64, z: Phasor) {
+    #[inline(always)]
+    fn electrical(&mut self, input: &PlantInput, r: f64, z: Phasor) {
         let c = &self.c;
         let s = &mut self.state;
         s.i = match input.mode {
@@ -320,9 +349,9 @@ impl Plant {
                     (input.vd, input.vq)
                 };
                 self.v_applied = (vd, vq);
-                pmsm::cayley_step(s.i, vd, vq, s.omega_m, r, c.l, c.nd, c.lambda_m, dt)
+                pmsm::cayley_step_with(s.i, vd, vq, s.omega_m, r, c.l, c.nd, c.lambda_m, c.l_hh)
             }
-            InverterMode::Damper => pmsm::cayley_step(
+            InverterMode::Damper => pmsm::cayley_step_with(
                 s.i,
                 0.0,
                 0.0,
@@ -331,7 +360,7 @@ impl Plant {
                 c.l,
                 c.nd,
                 c.lambda_m,
-                dt,
+                c.l_hh,
             ),
             InverterMode::Open => Currents::default(),
         };
@@ -359,7 +388,7 @@ impl Plant {
         } else {
             z_hold
         };
-        self.electrical(input, r, hh, z1);
+        self.electrical(input, r, z1);
         let t_harm = self.loads.next_harmonics();
         let c = &self.c;
         let s = &mut self.state;
@@ -401,20 +430,22 @@ impl Plant {
         };
         let f_m = t_m - t_cog - t_shaft_m - brake_spring;
         let cm = c.d_vfm + c_brake;
-        let km = hh / c.j_m;
-        let bm = s.omega_m + (h / c.j_m) * f_m
+        let km = c.hh_jm;
+        let bm = s.omega_m + c.h_jm * f_m
             - km * (cm * s.omega_m + friction::sliding(s.omega_m, c.t_sfm, c.omega_sfm));
-        let omega_m1 = friction::solve_dissipative(bm, km, cm, c.t_sfm, c.omega_sfm);
+        let omega_m1 =
+            friction::solve_dissipative_with(bm, km, cm, c.t_sfm, c.omega_sfm, c.sf_ratio_m);
 
         // Output shaft kick.
         let t_ext = t_const + t_harm;
         let (stop_spring, beyond) = drivetrain::end_stop_spring(tho, c.theta_stop, c.k_stop);
         let co = c.d_vfo + if beyond { c.d_stop } else { 0.0 };
         let f_o = t_shaft + t_ext + stop_spring;
-        let ko = hh / c.j_o;
-        let bo = s.omega_o + (h / c.j_o) * f_o
+        let ko = c.hh_jo;
+        let bo = s.omega_o + c.h_jo * f_o
             - ko * (co * s.omega_o + friction::sliding(s.omega_o, c.t_sfo, c.omega_sfo));
-        let omega_o1 = friction::solve_dissipative(bo, ko, co, c.t_sfo, c.omega_sfo);
+        let omega_o1 =
+            friction::solve_dissipative_with(bo, ko, co, c.t_sfo, c.omega_sfo, c.sf_ratio_o);
 
         // Drift to the end positions.
         s.omega_m = omega_m1;
@@ -427,12 +458,12 @@ impl Plant {
             t_ext,
         };
         if !stationary {
-            self.electrical(input, r, hh, z_hold);
+            self.electrical(input, r, z_hold);
             return z_hold;
         }
         // Middle of the second half: θm,mid − θs = (thm − θs) + hh ω1 / 2.
         let z2 = z_hold * small_rotation(-nd * ((thm - theta_s) + 0.5 * hh * omega_m1));
-        self.electrical(input, r, hh, z2);
+        self.electrical(input, r, z2);
         z_hold * small_rotation(-nd * (self.state.theta_m - theta_s))
     }
 }

@@ -43,9 +43,26 @@ pub fn cayley_step(
     lambda_m: f64,
     dt: f64,
 ) -> Currents {
+    cayley_step_with(i, vd, vq, omega_m, r_eff, l, pole_pairs, lambda_m, l / dt)
+}
+
+/// [`cayley_step`] with `L/dt` [Ω] given (`l_dt`: the plant's half step is
+/// fixed, so it divides once).
+#[inline]
+#[allow(clippy::too_many_arguments)]
+pub fn cayley_step_with(
+    i: Currents,
+    vd: f64,
+    vq: f64,
+    omega_m: f64,
+    r_eff: f64,
+    l: f64,
+    pole_pairs: f64,
+    lambda_m: f64,
+    l_dt: f64,
+) -> Currents {
     let we = pole_pairs * omega_m;
     let x = 0.5 * we * l; // imaginary half of Z
-    let l_dt = l / dt;
     let (ar, ai) = (l_dt + 0.5 * r_eff, x);
     let (br, bi) = (l_dt - 0.5 * r_eff, -x);
     // numerator = B i0 + u
