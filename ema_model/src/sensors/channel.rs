@@ -107,22 +107,47 @@ impl Channel {
     /// single-turn angle for the once-per-turn nonlinearity.
     #[inline(always)]
     pub fn read(&mut self, x: f64, turn_angle: f64) -> f64 {
+        match self.output {
+            Output::QuantiseClip | Output::Clip => self.read_clip(x, turn_angle),
+            Output::WrapQuantise | Output::Wrap => self.read_wrap(x, turn_angle),
+        }
+    }
+
+    /// [`Channel::read`] of a channel built with [`RangeMode::Clip`]: the
+    /// suite knows each channel's range mode, so only the quantisation is
+    /// tested (one branch instead of the dispatch on the output stage).
+    #[inline(always)]
+    pub(crate) fn read_clip(&mut self, x: f64, turn_angle: f64) -> f64 {
+        debug_assert!(matches!(self.output, Output::QuantiseClip | Output::Clip));
         let mut y = x + self.bias;
         if self.perturbed {
             y = self.perturb(y, turn_angle);
         }
-        match self.output {
-            Output::QuantiseClip => clamp_sym(round_fast(y * self.inv_q) * self.q, self.range),
-            Output::Clip => clamp_sym(y, self.range),
-            Output::WrapQuantise => {
-                let y = round_fast(wrap_pi(y) * self.inv_q) * self.q;
-                if y >= PI {
-                    y - TAU
-                } else {
-                    y
-                }
+        if self.output == Output::QuantiseClip {
+            clamp_sym(round_fast(y * self.inv_q) * self.q, self.range)
+        } else {
+            clamp_sym(y, self.range)
+        }
+    }
+
+    /// [`Channel::read`] of a channel built with [`RangeMode::Wrap`] (as
+    /// [`Channel::read_clip`]).
+    #[inline(always)]
+    pub(crate) fn read_wrap(&mut self, x: f64, turn_angle: f64) -> f64 {
+        debug_assert!(matches!(self.output, Output::WrapQuantise | Output::Wrap));
+        let mut y = x + self.bias;
+        if self.perturbed {
+            y = self.perturb(y, turn_angle);
+        }
+        if self.output == Output::WrapQuantise {
+            let y = round_fast(wrap_pi(y) * self.inv_q) * self.q;
+            if y >= PI {
+                y - TAU
+            } else {
+                y
             }
-            Output::Wrap => wrap_pi(y),
+        } else {
+            wrap_pi(y)
         }
     }
 

@@ -134,24 +134,25 @@ impl SensorSuite {
     }
 
     /// Samples every sensor at the plant state `x`. `(ce, se)` are
-    /// `cos, sin` of the true electrical angle `nd θm`.
+    /// `cos, sin` of the true electrical angle `nd θm`. Each channel is
+    /// read by the reader of the range mode `new` gave it.
     #[inline]
     pub fn sample(&mut self, x: &PlantState, ce: f64, se: f64) -> SensorReadings {
         let i_true = inverse_park(x.i.id, x.i.iq, ce, se);
         let te = self.nd * x.theta_m;
         let i_abc = [
-            self.i_abc[0].read(i_true[0], te),
-            self.i_abc[1].read(i_true[1], te),
-            self.i_abc[2].read(i_true[2], te),
+            self.i_abc[0].read_clip(i_true[0], te),
+            self.i_abc[1].read_clip(i_true[1], te),
+            self.i_abc[2].read_clip(i_true[2], te),
         ];
         let theta_m_com = self
             .unwrap_com
-            .update(self.resolver.read(x.theta_m, x.theta_m));
+            .update(self.resolver.read_wrap(x.theta_m, x.theta_m));
         let theta_m_mon = self
             .unwrap_mon
-            .update(self.mon_encoder.read(x.theta_m, x.theta_m));
-        let theta_o_com = self.out_com.read(x.theta_o, x.theta_o);
-        let theta_o_mon = self.out_mon.read(x.theta_o, x.theta_o);
+            .update(self.mon_encoder.read_wrap(x.theta_m, x.theta_m));
+        let theta_o_com = self.out_com.read_clip(x.theta_o, x.theta_o);
+        let theta_o_mon = self.out_mon.read_clip(x.theta_o, x.theta_o);
         self.last = SensorReadings {
             i_abc,
             theta_m_com,
@@ -161,8 +162,8 @@ impl SensorSuite {
             theta_o_com,
             omega_o_com: self.speed_out.update(theta_o_com),
             theta_o_mon,
-            temp_com: self.temp_com.read(x.temperature, 0.0),
-            temp_mon: self.temp_mon.read(x.temperature, 0.0),
+            temp_com: self.temp_com.read_clip(x.temperature, 0.0),
+            temp_mon: self.temp_mon.read_clip(x.temperature, 0.0),
         };
         self.last
     }
