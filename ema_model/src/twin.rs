@@ -57,7 +57,7 @@ pub struct Sample {
     pub x: PlantState,
     /// Electromagnetic torque `Tm = kt iq` [N·m].
     pub t_m: f64,
-    /// Shaft torque `Ts` [N·m].
+    /// Shaft torque `T_sh` [N·m].
     pub t_shaft: f64,
     /// Sensor readings.
     pub sensors: SensorReadings,

@@ -50,7 +50,7 @@ use ema_model::{InputError, ModelParams};
 use ema_msgs::msg::MotorCurrents;
 use ema_msgs::std_types::{JointState, Temperature, Time};
 
-use crate::params::NodeParams;
+use crate::params::MonitorNodeParams;
 
 /// The four inputs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -175,7 +175,7 @@ pub struct Checks {
 impl Checks {
     /// From the model parameters (`monitors.*`, `sim.ts`, `drivetrain.tau_g`,
     /// `control.theta_cmd_max`, `control.theta_rate_max`) and `node.*`.
-    pub fn new(model: &ModelParams, node: &NodeParams) -> Checks {
+    pub fn new(model: &ModelParams, node: &MonitorNodeParams) -> Checks {
         let timeout = Duration::from_secs_f64(node.input_timeout);
         // Nothing received yet: every monitor starts stale, never OK.
         let mut bank = MonitorBank::new(model);

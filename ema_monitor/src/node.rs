@@ -55,7 +55,7 @@ use smol::stream::StreamExt as _;
 
 use crate::checks::{Checks, Input};
 use crate::params::{self, MonitorConfig};
-use crate::report::{self, Diagnostics};
+use crate::report::{self, MonitorNodeDiagnostics};
 use ema_ros::log::{Level, Logger, Throttle};
 
 /// The node's name before `__node` remaps.
@@ -119,7 +119,7 @@ impl Entities {
 /// The running node's state, shared by its tasks (one thread).
 struct Monitor<'a> {
     checks: RefCell<Checks>,
-    diagnostics: RefCell<Diagnostics>,
+    diagnostics: RefCell<MonitorNodeDiagnostics>,
     source: String,
     entities: &'a Entities,
     logger: &'a Logger,
@@ -387,7 +387,7 @@ pub fn run(args: &[String]) -> Result<(), NodeError> {
     };
     let monitor = Monitor {
         checks: RefCell::new(Checks::new(model, np)),
-        diagnostics: RefCell::new(Diagnostics::new(
+        diagnostics: RefCell::new(MonitorNodeDiagnostics::new(
             &node_name,
             &np.hardware_id,
             model.sim.ts,

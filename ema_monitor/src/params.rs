@@ -49,7 +49,7 @@ pub const USE_SIM_TIME: &str = "use_sim_time";
 
 /// The node's own parameters (`node.*`).
 #[derive(Debug, Clone, PartialEq)]
-pub struct NodeParams {
+pub struct MonitorNodeParams {
     /// Sensor-input timeout [s].
     pub input_timeout: f64,
     /// Command timeout [s]; 0 = none.
@@ -64,9 +64,9 @@ pub struct NodeParams {
     pub diagnostics_period: f64,
 }
 
-impl Default for NodeParams {
+impl Default for MonitorNodeParams {
     fn default() -> Self {
-        NodeParams {
+        MonitorNodeParams {
             input_timeout: 0.1,
             cmd_timeout: 0.0,
             hardware_id: "ema_twin".to_owned(),
@@ -83,7 +83,7 @@ pub struct MonitorConfig {
     /// Model parameters (the node uses the groups listed in the module doc).
     pub model: ModelParams,
     /// `node.*`.
-    pub node: NodeParams,
+    pub node: MonitorNodeParams,
     /// `use_sim_time` as given (no effect).
     pub use_sim_time: bool,
     /// Parameters declared on the node, with their effective values.
@@ -111,7 +111,11 @@ fn string(name: &str, v: &ParameterValue) -> Result<String, ParamsError> {
     }
 }
 
-fn node_param(p: &mut NodeParams, name: &str, v: &ParameterValue) -> Result<(), ParamsError> {
+fn node_param(
+    p: &mut MonitorNodeParams,
+    name: &str,
+    v: &ParameterValue,
+) -> Result<(), ParamsError> {
     let key = name.strip_prefix("node.").unwrap_or(name);
     match key {
         "input_timeout" => {
@@ -163,7 +167,7 @@ const USED: &[&str] = &[
 
 /// Loads the configuration from the merged `overrides` (see the module doc).
 pub fn load(overrides: &[(String, ParameterValue)]) -> Result<MonitorConfig, ParamsError> {
-    let mut node = NodeParams::default();
+    let mut node = MonitorNodeParams::default();
     let mut use_sim_time = false;
     let mut given_model: Vec<(String, ParameterValue)> = Vec::new();
     let mut model_overrides: Vec<(String, Value)> = Vec::new();
@@ -297,7 +301,7 @@ mod tests {
     fn defaults_are_the_models() {
         let c = load(&[]).unwrap();
         assert_eq!(c.model.monitors, ModelParams::default().monitors);
-        assert_eq!(c.node, NodeParams::default());
+        assert_eq!(c.node, MonitorNodeParams::default());
         assert_eq!(declared(&c, "monitors.osm_count"), Some(P::Integer(250)));
         assert_eq!(declared(&c, "node.input_timeout"), Some(P::Double(0.1)));
         assert_eq!(

@@ -86,7 +86,7 @@ struct Signature {
 
 /// Decides when to publish `diagnostics` and builds the arrays.
 #[derive(Debug)]
-pub struct Diagnostics {
+pub struct MonitorNodeDiagnostics {
     monitors: MonitorDiagnostics,
     period: Duration,
     last_sent: Option<Instant>,
@@ -94,11 +94,16 @@ pub struct Diagnostics {
     pending: bool,
 }
 
-impl Diagnostics {
+impl MonitorNodeDiagnostics {
     /// For node `node_name`, `hardware_id`, counters in samples of `ts` [s],
     /// period `period_s` [s].
-    pub fn new(node_name: &str, hardware_id: &str, ts: f64, period_s: f64) -> Diagnostics {
-        Diagnostics {
+    pub fn new(
+        node_name: &str,
+        hardware_id: &str,
+        ts: f64,
+        period_s: f64,
+    ) -> MonitorNodeDiagnostics {
+        MonitorNodeDiagnostics {
             monitors: MonitorDiagnostics::new(node_name, hardware_id, ts),
             period: Duration::from_secs_f64(period_s),
             last_sent: None,

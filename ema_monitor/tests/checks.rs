@@ -8,7 +8,7 @@ use ema_model::mon::MonitorId;
 use ema_model::{ModelParams, Twin};
 use ema_monitor::checks::{Checks, Input};
 use ema_monitor::monitoring::{monitor_level, ERROR, OK, STALE, WARN};
-use ema_monitor::params::NodeParams;
+use ema_monitor::params::MonitorNodeParams;
 use ema_msgs::msg::MotorCurrents;
 use ema_msgs::std_types::{Header, JointState, Temperature, Time};
 
@@ -66,7 +66,7 @@ impl Feed {
         let mut p = ModelParams::default();
         p.monitors.osm_filter = ema_model::params::OsmFilter::Lowpass;
         Feed {
-            checks: Checks::new(&p, &NodeParams::default()),
+            checks: Checks::new(&p, &MonitorNodeParams::default()),
             start: Instant::now(),
             ns: 1_000_000_000,
         }
@@ -293,7 +293,7 @@ impl Mirror {
     fn new(p: &ModelParams) -> Mirror {
         let ts_ns = (p.sim.ts * 1e9).round() as i64;
         Mirror {
-            checks: Checks::new(p, &NodeParams::default()),
+            checks: Checks::new(p, &MonitorNodeParams::default()),
             start: Instant::now(),
             ts_ns,
             every: (PERIOD_NS / ts_ns) as u64,

@@ -5,8 +5,8 @@ use std::time::{Duration, Instant};
 use ema_model::ModelParams;
 use ema_monitor::checks::Checks;
 use ema_monitor::monitoring::{ERROR, OK, STALE};
-use ema_monitor::params::NodeParams;
-use ema_monitor::report::{monitor_flags, Diagnostics, HOLDOFF};
+use ema_monitor::params::MonitorNodeParams;
+use ema_monitor::report::{monitor_flags, MonitorNodeDiagnostics, HOLDOFF};
 use ema_msgs::msg::MotorCurrents;
 use ema_msgs::std_types::{Header, JointState, Temperature, Time};
 
@@ -52,10 +52,10 @@ fn flags_and_diagnostics_follow_the_checks() {
     // default set are tested in ema_model/tests/default_monitors.rs.
     let mut p = ModelParams::default();
     p.monitors.osm_filter = ema_model::params::OsmFilter::Lowpass;
-    let mut c = Checks::new(&p, &NodeParams::default());
+    let mut c = Checks::new(&p, &MonitorNodeParams::default());
     let t0 = Instant::now();
     let at = |ms: u64| t0 + Duration::from_millis(ms);
-    let mut d = Diagnostics::new("ema_monitor", "hw", p.sim.ts, 1.0);
+    let mut d = MonitorNodeDiagnostics::new("ema_monitor", "hw", p.sim.ts, 1.0);
     // Before any input: everything stale, stamped with the wall clock.
     let f = monitor_flags(&c, "mon", at(0));
     assert_eq!(f.source, "mon");

@@ -7,7 +7,7 @@
 //!
 //! ```text
 //! Jo (ω̃o(b) − ω̃o(a))/Tw + dvfo (θ̃o(b) − θ̃o(a))/Tw + Tsfo ⟨K sat(ω̂o/ωsfo)⟩ = ⟨K Ts⟩
-//! Ts = ks(θo) dz(δ − δ0(θo), εp/2) + ds (ωm/τg − ωo)      (the model's law, [`super::shaft`])
+//! T_sh = ks(θo) dz(δ − δ0(θo), εp/2) + ds (ωm/τg − ωo)      (the model's law, [`super::shaft`])
 //! ```
 //!
 //! `K` is one zero-phase triangular filter ([`SMOOTHING`]) applied to every

@@ -7,7 +7,7 @@
 //! (`sign v`), the shaft torque from the measured angles is
 //!
 //! ```text
-//! Ts = ks(θo) (δ − δ0(θo) − sign(v) εp/2) + ds δ̇,    δ = θm/τg − θo
+//! T_sh = ks(θo) (δ − δ0(θo) − sign(v) εp/2) + ds δ̇,    δ = θm/τg − θo
 //! ```
 //!
 //! The zero `δ0(θo)` (encoder zero errors, the output encoder's

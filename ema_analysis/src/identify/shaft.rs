@@ -4,7 +4,7 @@
 //!
 //! ```text
 //! δ  = θm/τg − θo                                   [rad]
-//! Ts = ks(θo) dz(δ, εp/2) + ds (ωm/τg − ωo)          in contact (|δ| > εp/2), else 0   [N·m]
+//! T_sh = ks(θo) dz(δ, εp/2) + ds (ωm/τg − ωo)          in contact (|δ| > εp/2), else 0   [N·m]
 //! ks(θo) = ksmin + γk (θomax² − θo²)   (ksmin beyond the stroke)
 //! ```
 //!
@@ -64,7 +64,7 @@ impl Design {
         drivetrain::stiffness(theta_o, self.k_s_min, self.gamma_k, self.theta_o_max)
     }
 
-    /// `Ts` [N·m] from angles [rad] and speeds [rad/s].
+    /// `T_sh` [N·m] from angles [rad] and speeds [rad/s].
     pub fn shaft_torque(&self, theta_m: f64, theta_o: f64, omega_m: f64, omega_o: f64) -> f64 {
         self.shaft_torque_at(
             self.deformation(theta_m, theta_o),
@@ -73,7 +73,7 @@ impl Design {
         )
     }
 
-    /// `Ts` [N·m] at deformation `delta` [rad], output angle `theta_o`
+    /// `T_sh` [N·m] at deformation `delta` [rad], output angle `theta_o`
     /// [rad] and deformation rate `d_omega = ωm/τg − ωo` [rad/s] (the
     /// model's law, [`ema_model::plant::drivetrain::shaft_torque`]).
     pub fn shaft_torque_at(&self, delta: f64, theta_o: f64, d_omega: f64) -> f64 {

@@ -10,7 +10,7 @@
 //! L diq/dt = vq − R iq − nd ω0 L id − nd (L id0 + λm) ωm
 //! Jm dωm/dt = kt iq − (dvfm + f'm) ωm − k_cog θm − g Ts
 //! Jo dωo/dt = Ts − (dvfo + f'o) ωo + Text
-//! Ts = ks(θo0) (θm/τg − θo) + k'θ θo + ds (ωm/τg − ωo)     (in contact)
+//! T_sh = ks(θo0) (θm/τg − θo) + k'θ θo + ds (ωm/τg − ωo)     (in contact)
 //! ```
 //!
 //! `g = 1/(τg η)` when the motor drives (`[A5]`), `k'θ = ks'(θo0) (δ0 ∓ εp/2)`

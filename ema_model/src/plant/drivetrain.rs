@@ -3,7 +3,7 @@
 //! ```text
 //! δ   = θm/τg − θo              (output-referred deformation)
 //! δfp = dz(δ, εp/2)
-//! Ts  = ks(θo) δfp + ds (ωm/τg − ωo)    (damping only in contact, |δ| > εp/2)
+//! T_sh = ks(θo) δfp + ds (ωm/τg − ωo)    (damping only in contact, |δ| > εp/2)
 //! ks(θo) = ksmin + γk (θomax² − θo²)     (ksmin beyond the working stroke)
 //! ```
 
@@ -41,7 +41,7 @@ pub fn stiffness_sq(theta_o: f64, k_s_min: f64, gamma_k: f64, theta_o_max2: f64)
     }
 }
 
-/// Shaft torque `Ts` [N·m] for deformation `delta` [rad], relative speed
+/// Shaft torque `T_sh` [N·m] for deformation `delta` [rad], relative speed
 /// `d_omega = ωm/τg − ωo` [rad/s] and stiffness `k_s` [N·m/rad].
 #[inline]
 pub fn shaft_torque(delta: f64, d_omega: f64, k_s: f64, d_s: f64, half_freeplay: f64) -> f64 {

@@ -140,7 +140,7 @@ pub struct PlantInput {
 pub struct PlantTorques {
     /// Electromagnetic torque `Tm` [N·m].
     pub t_m: f64,
-    /// Transmitted shaft torque `Ts` [N·m] (output side).
+    /// Transmitted shaft torque `T_sh` [N·m] (output side).
     pub t_shaft: f64,
     /// External load `Text` [N·m].
     pub t_ext: f64,
