@@ -107,8 +107,23 @@ fn count(key: &str, v: u32) -> Result<(), ParamError> {
 }
 
 impl ModelParams {
-    /// Checks every range; the first failure names its dotted key.
+    /// Checks every range; the first failure names its dotted key. The
+    /// groups are checked in file order, each by its own function.
     pub fn validate(&self) -> Result<(), ParamError> {
+        self.validate_sim()?;
+        self.validate_motor()?;
+        self.validate_drivetrain()?;
+        self.validate_brakes_inverter_thermal()?;
+        self.validate_load()?;
+        self.validate_sensors()?;
+        self.validate_control_ses()?;
+        self.validate_monitors()?;
+        self.validate_initial_scenario()?;
+        Ok(())
+    }
+
+    /// `sim.*`: the sample time and the sub-steps.
+    fn validate_sim(&self) -> Result<(), ParamError> {
         let s = &self.sim;
         positive("sim.ts", s.ts)?;
         if s.ts > 1e-2 {
@@ -117,7 +132,11 @@ impl ModelParams {
         if !(1..=1000).contains(&s.substeps) {
             return Err(bad("sim.substeps", s.substeps, "must be in 1..=1000"));
         }
+        Ok(())
+    }
 
+    /// `motor.*`: Table 3, the losses and the cogging harmonics.
+    fn validate_motor(&self) -> Result<(), ParamError> {
         let m = &self.motor;
         positive("motor.l", m.l)?;
         positive("motor.r", m.r)?;
@@ -165,7 +184,11 @@ impl ModelParams {
                 ));
             }
         }
+        Ok(())
+    }
 
+    /// `drivetrain.*`: Table 3, the freeplay and the end stops.
+    fn validate_drivetrain(&self) -> Result<(), ParamError> {
         let d = &self.drivetrain;
         positive("drivetrain.tau_g", d.tau_g)?;
         positive("drivetrain.theta_o_max", d.theta_o_max)?;
@@ -194,7 +217,11 @@ impl ModelParams {
         }
         non_negative("drivetrain.k_stop", d.k_stop)?;
         non_negative("drivetrain.d_stop", d.d_stop)?;
+        Ok(())
+    }
 
+    /// `brakes.*`, `inverter.*` and `thermal.*`.
+    fn validate_brakes_inverter_thermal(&self) -> Result<(), ParamError> {
         let b = &self.brakes;
         non_negative("brakes.k_b", b.k_b)?;
         non_negative("brakes.d_b", b.d_b)?;
@@ -209,7 +236,12 @@ impl ModelParams {
         positive("thermal.r_th", t.r_th)?;
         finite("thermal.t_amb", t.t_amb)?;
         finite("thermal.t_init", t.t_init)?;
+        Ok(())
+    }
 
+    /// `load.*`: Table 2, each harmonic below the plant step's Nyquist frequency.
+    fn validate_load(&self) -> Result<(), ParamError> {
+        let s = &self.sim;
         let l = &self.load;
         finite("load.static_torque", l.static_torque)?;
         let n = l.harmonic_amplitudes.len();
@@ -250,7 +282,12 @@ impl ModelParams {
         }
 
         non_negative("load.extra_max", l.extra_max)?;
+        Ok(())
+    }
 
+    /// `sensors.*`: the Table 1 channels and the speed filter.
+    fn validate_sensors(&self) -> Result<(), ParamError> {
+        let s = &self.sim;
         let se = &self.sensors;
         for (name, ch) in [
             ("current", &se.current),
@@ -273,7 +310,11 @@ impl ModelParams {
                 "must be below the Nyquist frequency 1/(2 Ts)",
             ));
         }
+        Ok(())
+    }
 
+    /// `control.*` (Table 4) and `ses.*`.
+    fn validate_control_ses(&self) -> Result<(), ParamError> {
         let c = &self.control;
         positive("control.theta_cmd_max", c.theta_cmd_max)?;
         positive("control.theta_rate_max", c.theta_rate_max)?;
@@ -293,7 +334,12 @@ impl ModelParams {
         non_negative("ses.k_ses", e.k_ses)?;
         positive("ses.a_ses", e.a_ses)?;
         positive("ses.b_ses", e.b_ses)?;
+        Ok(())
+    }
 
+    /// `monitors.*`: the thresholds, counts and cut-offs of §6.
+    fn validate_monitors(&self) -> Result<(), ParamError> {
+        let s = &self.sim;
         let mo = &self.monitors;
         positive("monitors.osm_threshold", mo.osm_threshold)?;
         count("monitors.osm_count", mo.osm_count)?;
@@ -327,7 +373,14 @@ impl ModelParams {
         positive("monitors.d_command_tau", mo.d_command_tau)?;
         positive("monitors.d_command_limit_margin", mo.d_command_limit_margin)?;
         count("monitors.d_command_count", mo.d_command_count)?;
+        Ok(())
+    }
 
+    /// `initial.*` and `scenario.*`: within the stroke, the command range and the inverter voltage.
+    fn validate_initial_scenario(&self) -> Result<(), ParamError> {
+        let d = &self.drivetrain;
+        let c = &self.control;
+        let i = &self.inverter;
         let th = self.initial.theta_o;
         if !(th.is_finite() && th.abs() <= d.theta_stop) {
             return Err(bad(
