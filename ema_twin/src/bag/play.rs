@@ -186,6 +186,72 @@ fn published_name(names: &NameResolver, recorded: &str) -> Result<String, RosErr
     Ok(names.resolve(recorded.trim_start_matches('/'))?)
 }
 
+/// Waits until every writer has `--wait-subscribers` matched readers;
+/// refuses after `--wait-timeout` or on a stop request.
+fn wait_for_subscribers(
+    a: &PlayArgs,
+    shutdown: &Shutdown,
+    writers: &[raw::RawWriter],
+    targets: &[String],
+) -> Result<(), BagCmdError> {
+    let deadline = Instant::now() + Duration::from_secs_f64(a.wait_timeout);
+    let mut matched = vec![0i32; writers.len()];
+    loop {
+        for (w, m) in writers.iter().zip(matched.iter_mut()) {
+            while let Some(status) = w.try_recv_status() {
+                if let DataWriterStatus::PublicationMatched { current, .. } = status {
+                    *m = current.count();
+                }
+            }
+        }
+        let lacking: Vec<&String> = matched
+            .iter()
+            .zip(targets)
+            .filter(|(m, _)| (**m as i64) < a.wait_subscribers as i64)
+            .map(|(_, t)| t)
+            .collect();
+        if lacking.is_empty() {
+            return Ok(());
+        }
+        if Instant::now() >= deadline || shutdown.is_requested() {
+            return Err(BagCmdError::Usage(format!(
+                "fewer than {} subscriber(s) matched on {lacking:?} within {} s",
+                a.wait_subscribers, a.wait_timeout
+            )));
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// Publishes `messages` at their recorded offsets divided by `rate`, from
+/// now, until done or a stop request. Returns the count sent per topic and
+/// the failed writes.
+fn publish_on_time(
+    writers: &[raw::RawWriter],
+    messages: Vec<PlayMessage>,
+    rate: f64,
+    shutdown: &Shutdown,
+) -> (Vec<u64>, u64) {
+    let start = Instant::now();
+    let mut sent = vec![0u64; writers.len()];
+    let mut failed = 0u64;
+    for m in messages {
+        let due = start + Duration::from_secs_f64(m.offset_ns as f64 * 1e-9 / rate);
+        let now = Instant::now();
+        if due > now && shutdown.wait_timeout(due - now) {
+            break;
+        }
+        if shutdown.is_requested() {
+            break;
+        }
+        match writers[m.topic].write(RawCdr(m.data), None) {
+            Ok(()) => sent[m.topic] += 1,
+            Err(_) => failed += 1,
+        }
+    }
+    (sent, failed)
+}
+
 /// Runs `play`.
 pub fn run(a: &PlayArgs) -> Result<(), BagCmdError> {
     if !(a.rate.is_finite() && a.rate > 0.0 && a.rate <= 1e6) {
@@ -247,33 +313,7 @@ pub fn run(a: &PlayArgs) -> Result<(), BagCmdError> {
         );
     }
     if a.wait_subscribers > 0 {
-        let deadline = Instant::now() + Duration::from_secs_f64(a.wait_timeout);
-        let mut matched = vec![0i32; writers.len()];
-        loop {
-            for (w, m) in writers.iter().zip(matched.iter_mut()) {
-                while let Some(status) = w.try_recv_status() {
-                    if let DataWriterStatus::PublicationMatched { current, .. } = status {
-                        *m = current.count();
-                    }
-                }
-            }
-            let lacking: Vec<&String> = matched
-                .iter()
-                .zip(&targets)
-                .filter(|(m, _)| (**m as i64) < a.wait_subscribers as i64)
-                .map(|(_, t)| t)
-                .collect();
-            if lacking.is_empty() {
-                break;
-            }
-            if Instant::now() >= deadline || shutdown.is_requested() {
-                return Err(BagCmdError::Usage(format!(
-                    "fewer than {} subscriber(s) matched on {lacking:?} within {} s",
-                    a.wait_subscribers, a.wait_timeout
-                )));
-            }
-            std::thread::sleep(Duration::from_millis(20));
-        }
+        wait_for_subscribers(a, &shutdown, &writers, &targets)?;
     }
     if a.delay > 0.0 && shutdown.wait_timeout(Duration::from_secs_f64(a.delay)) {
         return Ok(());
@@ -286,23 +326,7 @@ pub fn run(a: &PlayArgs) -> Result<(), BagCmdError> {
         plan.join(", ")
     );
     let _ = std::io::Write::flush(&mut std::io::stdout());
-    let start = Instant::now();
-    let mut sent = vec![0u64; topics.len()];
-    let mut failed = 0u64;
-    for m in messages {
-        let due = start + Duration::from_secs_f64(m.offset_ns as f64 * 1e-9 / a.rate);
-        let now = Instant::now();
-        if due > now && shutdown.wait_timeout(due - now) {
-            break;
-        }
-        if shutdown.is_requested() {
-            break;
-        }
-        match writers[m.topic].write(RawCdr(m.data), None) {
-            Ok(()) => sent[m.topic] += 1,
-            Err(_) => failed += 1,
-        }
-    }
+    let (sent, failed) = publish_on_time(&writers, messages, a.rate, &shutdown);
     // Reliable delivery of the last messages: wait (<= 5 s) until every matched
     // subscriber acknowledged them, then linger briefly so a late repair can go out
     // before the writers are dropped.

@@ -119,61 +119,9 @@ fn cpu_seconds() -> Option<f64> {
 /// Runs `record`.
 pub fn run(a: &RecordArgs) -> Result<(), BagCmdError> {
     let (ros_args, topics) = RosArgs::parse(a.args.iter().cloned()).map_err(RosError::from)?;
-    if let Some(opt) = topics.iter().find(|t| t.starts_with('-')) {
-        return Err(BagCmdError::Usage(format!(
-            "unexpected option {opt:?} among the topics (options go before the topics, ROS \
-             arguments after --ros-args)"
-        )));
-    }
-    if a.depth == 0 || a.depth > 100_000 {
-        return Err(BagCmdError::Usage(format!(
-            "--depth {} must be in 1..=100000",
-            a.depth
-        )));
-    }
-    if !(a.poll_ms.is_finite() && (0.1..=500.0).contains(&a.poll_ms)) {
-        return Err(BagCmdError::Usage(format!(
-            "--poll-ms {} must be in [0.1, 500] ms",
-            a.poll_ms
-        )));
-    }
-    if let Some(d) = a.duration {
-        if !(d.is_finite() && d > 0.0) {
-            return Err(BagCmdError::Usage(format!("--duration {d} must be > 0 s")));
-        }
-    }
+    check_options(a, &topics)?;
     let names = NameResolver::new(RECORDER_NODE, "/", &ros_args).map_err(RosError::from)?;
-    let suite: Vec<(String, &suite::SuiteTopic)> = SUITE_TOPICS
-        .iter()
-        .map(|t| Ok((names.resolve(t.name)?, t)))
-        .collect::<Result<_, ema_ros::names::NameError>>()
-        .map_err(RosError::from)?;
-    let mut wanted = Vec::new();
-    let mut unknown = Vec::new();
-    if topics.is_empty() {
-        for (name, t) in &suite {
-            wanted.push(Wanted {
-                name: name.clone(),
-                type_name: t.type_name.to_owned(),
-                best_effort: t.best_effort_ok,
-            });
-        }
-    } else {
-        for t in &topics {
-            let name = names.resolve(t).map_err(RosError::from)?;
-            if wanted.iter().any(|w: &Wanted| w.name == name) || unknown.contains(&name) {
-                continue;
-            }
-            match suite.iter().find(|(n, _)| *n == name) {
-                Some((_, s)) => wanted.push(Wanted {
-                    name,
-                    type_name: s.type_name.to_owned(),
-                    best_effort: s.best_effort_ok,
-                }),
-                None => unknown.push(name),
-            }
-        }
-    }
+    let (mut wanted, unknown) = wanted_topics(&names, &topics)?;
     let opts = WriterOptions {
         compression: if a.no_compression {
             ema_bag::ChunkCompression::None
@@ -197,31 +145,7 @@ pub fn run(a: &RecordArgs) -> Result<(), BagCmdError> {
         wanted.extend(discover(&context, &unknown, a.discovery_timeout)?);
     }
     let writer = BagWriter::create(&a.output, opts)?;
-    let mut infos = Vec::new();
-    let mut readers = Vec::new();
-    for w in &wanted {
-        let info =
-            suite::topic_info(&w.name, &w.type_name, suite::offered_qos()).map_err(|reason| {
-                BagCmdError::Topic {
-                    topic: w.name.clone(),
-                    reason: reason.to_string(),
-                }
-            })?;
-        let q: QosProfile = if w.best_effort {
-            qos::best_effort(a.depth)
-        } else {
-            qos::reliable(a.depth)
-        };
-        let r =
-            raw::reader(&context, ros.node_mut(), &w.name, &w.type_name, &q).map_err(|reason| {
-                BagCmdError::Topic {
-                    topic: w.name.clone(),
-                    reason: reason.to_string(),
-                }
-            })?;
-        infos.push(info);
-        readers.push(r);
-    }
+    let (infos, readers) = open_readers(&context, &mut ros, &wanted, a.depth)?;
     let (tx, rx) = mpsc::channel::<Vec<Received>>();
     let writer_thread = std::thread::Builder::new()
         .name("bag_writer".into())
@@ -241,17 +165,141 @@ pub fn run(a: &RecordArgs) -> Result<(), BagCmdError> {
     let _ = std::io::Write::flush(&mut std::io::stdout());
     let started = Instant::now();
     let cpu0 = cpu_seconds();
+    poll_readers(a, &shutdown, &readers, &wanted, started, &tx);
+    drop(tx);
+    let wall = started.elapsed().as_secs_f64();
+    let cpu = match (cpu0, cpu_seconds()) {
+        (Some(a0), Some(a1)) => Some(a1 - a0),
+        _ => None,
+    };
+    let summary = writer_thread
+        .join()
+        .map_err(|_| BagCmdError::Io("the writer thread panicked".into()))??;
+    drop(readers);
+    drop(ros);
+    drop(context);
+    print_summary(&summary, a.stats.then_some((wall, cpu)));
+    Ok(())
+}
 
-    // Poll every reader each `--poll-ms`: one wake-up per period takes all that DDS has
-    // received (log time = RustDDS's receive instant, so polling does not blur it),
-    // rather than one executor wake-up per message.
+/// Refuses out-of-range options and options among the topics.
+fn check_options(a: &RecordArgs, topics: &[String]) -> Result<(), BagCmdError> {
+    if let Some(opt) = topics.iter().find(|t| t.starts_with('-')) {
+        return Err(BagCmdError::Usage(format!(
+            "unexpected option {opt:?} among the topics (options go before the topics, ROS \
+             arguments after --ros-args)"
+        )));
+    }
+    if a.depth == 0 || a.depth > 100_000 {
+        return Err(BagCmdError::Usage(format!(
+            "--depth {} must be in 1..=100000",
+            a.depth
+        )));
+    }
+    if !(a.poll_ms.is_finite() && (0.1..=500.0).contains(&a.poll_ms)) {
+        return Err(BagCmdError::Usage(format!(
+            "--poll-ms {} must be in [0.1, 500] ms",
+            a.poll_ms
+        )));
+    }
+    if let Some(d) = a.duration {
+        if !(d.is_finite() && d > 0.0) {
+            return Err(BagCmdError::Usage(format!("--duration {d} must be > 0 s")));
+        }
+    }
+    Ok(())
+}
+
+/// The topics to record, resolved: the suite's (all of them when `topics`
+/// is empty, else those named), and the names that are not suite topics
+/// (their types are discovered).
+fn wanted_topics(
+    names: &NameResolver,
+    topics: &[String],
+) -> Result<(Vec<Wanted>, Vec<String>), BagCmdError> {
+    let suite: Vec<(String, &suite::SuiteTopic)> = SUITE_TOPICS
+        .iter()
+        .map(|t| Ok((names.resolve(t.name)?, t)))
+        .collect::<Result<_, ema_ros::names::NameError>>()
+        .map_err(RosError::from)?;
+    let mut wanted = Vec::new();
+    let mut unknown = Vec::new();
+    if topics.is_empty() {
+        for (name, t) in &suite {
+            wanted.push(Wanted {
+                name: name.clone(),
+                type_name: t.type_name.to_owned(),
+                best_effort: t.best_effort_ok,
+            });
+        }
+    } else {
+        for t in topics {
+            let name = names.resolve(t).map_err(RosError::from)?;
+            if wanted.iter().any(|w: &Wanted| w.name == name) || unknown.contains(&name) {
+                continue;
+            }
+            match suite.iter().find(|(n, _)| *n == name) {
+                Some((_, s)) => wanted.push(Wanted {
+                    name,
+                    type_name: s.type_name.to_owned(),
+                    best_effort: s.best_effort_ok,
+                }),
+                None => unknown.push(name),
+            }
+        }
+    }
+    Ok((wanted, unknown))
+}
+
+/// The bag's topic descriptions and one raw reader per wanted topic.
+fn open_readers(
+    context: &ema_ros::ros2_client::Context,
+    ros: &mut RosNode,
+    wanted: &[Wanted],
+    depth: usize,
+) -> Result<(Vec<ema_bag::TopicInfo>, Vec<raw::RawReader>), BagCmdError> {
+    let mut infos = Vec::new();
+    let mut readers = Vec::new();
+    for w in wanted {
+        let topic_error = |reason: &dyn std::fmt::Display| BagCmdError::Topic {
+            topic: w.name.clone(),
+            reason: reason.to_string(),
+        };
+        let info = suite::topic_info(&w.name, &w.type_name, suite::offered_qos())
+            .map_err(|e| topic_error(&e))?;
+        let q: QosProfile = if w.best_effort {
+            qos::best_effort(depth)
+        } else {
+            qos::reliable(depth)
+        };
+        let r = raw::reader(context, ros.node_mut(), &w.name, &w.type_name, &q)
+            .map_err(|e| topic_error(&e))?;
+        infos.push(info);
+        readers.push(r);
+    }
+    Ok((infos, readers))
+}
+
+/// Polls every reader each `--poll-ms` until the stop request or
+/// `--duration`, sending each period's messages (in receive order) to the
+/// writer thread. One wake-up per period takes all that DDS has received
+/// (log time = RustDDS's receive instant, so polling does not blur it),
+/// rather than one executor wake-up per message.
+fn poll_readers(
+    a: &RecordArgs,
+    shutdown: &Shutdown,
+    readers: &[raw::RawReader],
+    wanted: &[Wanted],
+    started: Instant,
+    tx: &mpsc::Sender<Vec<Received>>,
+) {
     let poll = Duration::from_secs_f64(a.poll_ms * 1e-3);
     let stop_at = a.duration.map(|d| started + Duration::from_secs_f64(d));
     loop {
         let stop = shutdown.wait_timeout(poll) || stop_at.is_some_and(|t| Instant::now() >= t);
         // After the stop request this drains what DDS already received: it goes in too.
         let mut batch = Vec::new();
-        for (i, (r, w)) in readers.iter().zip(&wanted).enumerate() {
+        for (i, (r, w)) in readers.iter().zip(wanted).enumerate() {
             while let Some(status) = r.try_recv_status() {
                 if let DataReaderStatus::SubscriptionMatched { current, .. } = status {
                     if current.count_change() > 0 {
@@ -272,25 +320,18 @@ pub fn run(a: &RecordArgs) -> Result<(), BagCmdError> {
         if !batch.is_empty() {
             batch.sort_by_key(|m| m.log_ns);
             if tx.send(batch).is_err() {
-                break; // the writer thread stopped: its error is reported below
+                break; // the writer thread stopped: its error is reported by the caller
             }
         }
         if stop {
             break;
         }
     }
-    drop(tx);
-    let wall = started.elapsed().as_secs_f64();
-    let cpu = match (cpu0, cpu_seconds()) {
-        (Some(a0), Some(a1)) => Some(a1 - a0),
-        _ => None,
-    };
-    let summary = writer_thread
-        .join()
-        .map_err(|_| BagCmdError::Io("the writer thread panicked".into()))??;
-    drop(readers);
-    drop(ros);
-    drop(context);
+}
+
+/// Prints what was written (stderr) and, with `--stats` (`Some((wall [s],
+/// cpu [s]))`), one JSON line of counts and CPU use (stdout).
+fn print_summary(summary: &ema_bag::BagSummary, stats: Option<(f64, Option<f64>)>) {
     eprintln!(
         "ema_twin record: {} messages in {} chunks written to {}",
         summary.message_count,
@@ -300,7 +341,7 @@ pub fn run(a: &RecordArgs) -> Result<(), BagCmdError> {
     for (topic, n) in &summary.topics {
         eprintln!("  {topic}: {n}");
     }
-    if a.stats {
+    if let Some((wall, cpu)) = stats {
         let counts: BTreeMap<&str, u64> = summary
             .topics
             .iter()
@@ -316,7 +357,6 @@ pub fn run(a: &RecordArgs) -> Result<(), BagCmdError> {
         });
         println!("{v}");
     }
-    Ok(())
 }
 
 fn received(
