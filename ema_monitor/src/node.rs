@@ -336,6 +336,10 @@ impl Monitor<'_> {
 const OUTBOX_DEPTH: usize = qos::DEFAULT_DEPTH;
 
 /// Runs the node until a termination signal.
+///
+/// Longer than most functions on purpose: it is the node's start-up and
+/// shut-down sequence, whose DDS entities must be dropped in the reverse of
+/// the order they are created here; one function keeps that order visible.
 pub fn run(args: &[String]) -> Result<(), NodeError> {
     let (ros_args, app_args) = RosArgs::parse(args.iter().cloned()).map_err(RosError::from)?;
     if let Some(first) = app_args.first() {

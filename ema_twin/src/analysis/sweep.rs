@@ -102,6 +102,9 @@ fn print_table(r: &SweepRun) {
 /// Top: the deviation |θo − θo(t_FI)| against time, one curve per value;
 /// below: the figures against the value (its number, or its position in the
 /// list for non-numeric values) — in a second PNG `<stem>_figures.png`.
+///
+/// Long because it draws two charts top to bottom (axes, series, legends);
+/// the steps share the chart contexts, which do not split well.
 fn plot(path: &Path, r: &SweepRun) -> Result<(), OfflineError> {
     let s = &r.result;
     let numeric = s.rows.iter().all(|x| x.x.is_some());

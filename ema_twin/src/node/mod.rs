@@ -124,6 +124,11 @@ pub fn main(args: &[String]) -> i32 {
 
 /// Runs the node with `args` (the command line after `run`) until a
 /// termination signal.
+///
+/// Longer than most functions on purpose: it is the node's start-up and
+/// shut-down sequence, and the order in which the DDS entities are created
+/// here is the reverse of the order in which they must be dropped; one
+/// function keeps that order visible in one place.
 pub fn run(args: &[String]) -> Result<(), NodeError> {
     let (ros_args, app_args) = RosArgs::parse(args.iter().cloned()).map_err(RosError::from)?;
     if let Some(first) = app_args.first() {

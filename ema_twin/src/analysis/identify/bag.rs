@@ -110,6 +110,12 @@ pub fn read(path: &Path, test: Option<u8>) -> Result<Vec<Series>, OfflineError> 
     dirs.iter().map(|d| read_one(d, test)).collect()
 }
 
+/// One bag as a [`Series`]: the test it holds, the joint and current
+/// samples matched by stamp, and each channel checked.
+///
+/// Long because it is one pass of checks, each with its own message naming
+/// the bag and what is wrong with it; split, the messages would lose the
+/// context they name.
 fn read_one(path: &Path, test: Option<u8>) -> Result<Series, OfflineError> {
     let bag = BagReader::open(path).map_err(|e| bag_err(path, e))?;
     for (name, ty) in [(JOINTS, JOINT_TYPE), (CURRENTS, CURRENTS_TYPE)] {

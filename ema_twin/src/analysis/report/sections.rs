@@ -82,6 +82,13 @@ fn transient_prose(figs: &[(&str, TransientFig)]) -> String {
 
 /// Transients (damper, OSM, voltage limit), holds, convergence.
 pub fn model_core(ctx: &mut Ctx) {
+    transients(ctx);
+    holds(ctx);
+    convergence(ctx);
+}
+
+/// §1: the failure transient over damper, OSM filter and voltage limit.
+fn transients(ctx: &mut Ctx) {
     ctx.push("## 1. Failure transient (model-spec.md §7.3)\n\n");
     ctx.push(
         "Hardover at `t_FI = 0` from the equilibrium at +0.14 rad under −100 N·m plus the \
@@ -164,7 +171,10 @@ pub fn model_core(ctx: &mut Ctx) {
         ctx.fail("failure transient", r);
     }
     ctx.push(&transient_prose(&figs));
+}
 
+/// §2: the nominal holds and the OSM false alarm.
+fn holds(ctx: &mut Ctx) {
     ctx.push("## 2. Nominal holds and the OSM false alarm (model-spec.md §6.1, §8)\n\n");
     let holds: [&[&str]; 5] = [
         &["hold", "--loads", "static"],
@@ -245,7 +255,10 @@ pub fn model_core(ctx: &mut Ctx) {
         hold(true),
         hold(false)
     );
+}
 
+/// §3: the step-size convergence study.
+fn convergence(ctx: &mut Ctx) {
     ctx.push("## 3. Step-size convergence (model-spec.md §8)\n\n");
     let max_n = if ctx.quick { "2" } else { "8" };
     let r = ctx.run(&["converge", "--max-substeps", max_n]);
