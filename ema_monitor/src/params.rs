@@ -180,7 +180,7 @@ pub fn load(overrides: &[(String, ParameterValue)]) -> Result<MonitorConfig, Par
         } else if name == "node" || name.starts_with("node.") {
             node_param(&mut node, name, value)?;
         } else {
-            let yaml = to_yaml(value).map_err(|r| refuse(name, value, r))?;
+            let yaml = to_yaml(value).map_err(|r| refuse(name, value, r.to_string()))?;
             model_overrides.push((name.clone(), yaml));
             given_model.push((name.clone(), value.clone()));
         }

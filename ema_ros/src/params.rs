@@ -15,8 +15,40 @@ const FALSE_WORDS: &[&str] = &["n", "N", "no", "No", "NO", "off", "Off", "OFF"];
 /// Alias used across this crate.
 pub type ParamValue = ParameterValue;
 
+/// Why a text or YAML value is not a ROS parameter value.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum ValueError {
+    /// Not YAML.
+    #[error("not a YAML value: {0}")]
+    Yaml(String),
+    /// An integer beyond `int64`.
+    #[error("integer {0} does not fit in int64")]
+    IntegerRange(String),
+    /// A number YAML parsed but no parameter type holds.
+    #[error("bad number {0}")]
+    Number(String),
+    /// `~` / `null`: no value.
+    #[error("no value given")]
+    Missing,
+    /// An array of arrays.
+    #[error("arrays cannot be nested")]
+    Nested,
+    /// A mapping.
+    #[error("a mapping is not a parameter value")]
+    Mapping,
+    /// A YAML tag.
+    #[error("YAML tag {0} is not supported")]
+    Tag(String),
+    /// `[]`: no element type.
+    #[error("an empty array has no element type; give at least one element")]
+    EmptyArray,
+    /// Elements of several types.
+    #[error("array elements must all be of one type (bool, integer, double or string)")]
+    MixedArray,
+}
+
 /// Parses a `-p` value. Errors say what is wrong with it.
-pub fn parse_value(text: &str) -> Result<ParameterValue, String> {
+pub fn parse_value(text: &str) -> Result<ParameterValue, ValueError> {
     let trimmed = text.trim();
     if TRUE_WORDS.contains(&trimmed) {
         return Ok(ParameterValue::Boolean(true));
@@ -24,43 +56,42 @@ pub fn parse_value(text: &str) -> Result<ParameterValue, String> {
     if FALSE_WORDS.contains(&trimmed) {
         return Ok(ParameterValue::Boolean(false));
     }
-    let yaml: Value = serde_yaml::from_str(text).map_err(|e| format!("not a YAML value: {e}"))?;
+    let yaml: Value = serde_yaml::from_str(text).map_err(|e| ValueError::Yaml(e.to_string()))?;
     from_yaml(&yaml)
 }
 
-fn scalar(value: &Value) -> Result<ParameterValue, String> {
+fn scalar(value: &Value) -> Result<ParameterValue, ValueError> {
     match value {
         Value::Bool(b) => Ok(ParameterValue::Boolean(*b)),
         Value::Number(n) => {
             if let Some(i) = n.as_i64() {
                 Ok(ParameterValue::Integer(i))
             } else if n.is_u64() {
-                Err(format!("integer {n} does not fit in int64"))
+                Err(ValueError::IntegerRange(n.to_string()))
             } else {
                 n.as_f64()
                     .map(ParameterValue::Double)
-                    .ok_or_else(|| format!("bad number {n}"))
+                    .ok_or_else(|| ValueError::Number(n.to_string()))
             }
         }
         Value::String(s) => Ok(ParameterValue::String(s.clone())),
-        Value::Null => Err("no value given".to_owned()),
-        Value::Sequence(_) => Err("arrays cannot be nested".to_owned()),
-        Value::Mapping(_) => Err("a mapping is not a parameter value".to_owned()),
-        Value::Tagged(t) => Err(format!("YAML tag {} is not supported", t.tag)),
+        Value::Null => Err(ValueError::Missing),
+        Value::Sequence(_) => Err(ValueError::Nested),
+        Value::Mapping(_) => Err(ValueError::Mapping),
+        Value::Tagged(t) => Err(ValueError::Tag(t.tag.to_string())),
     }
 }
 
 /// Converts a YAML value (scalar or sequence of one scalar kind).
-pub fn from_yaml(value: &Value) -> Result<ParameterValue, String> {
+pub fn from_yaml(value: &Value) -> Result<ParameterValue, ValueError> {
     let Value::Sequence(items) = value else {
         return scalar(value);
     };
     let values = items.iter().map(scalar).collect::<Result<Vec<_>, _>>()?;
     let Some(first) = values.first() else {
-        return Err("an empty array has no element type; give at least one element".to_owned());
+        return Err(ValueError::EmptyArray);
     };
-    let mixed =
-        || "array elements must all be of one type (bool, integer, double or string)".to_owned();
+    let mixed = || ValueError::MixedArray;
     macro_rules! collect_as {
         ($variant:ident, $array:ident) => {
             values
@@ -100,12 +131,12 @@ pub fn value_text(v: &ParameterValue) -> String {
 
 /// A ROS parameter value as the YAML value a parameter file would hold
 /// (the inverse of [`from_yaml`]).
-pub fn to_yaml(v: &ParameterValue) -> Result<Value, String> {
+pub fn to_yaml(v: &ParameterValue) -> Result<Value, ValueError> {
     fn seq<T: Clone + Into<Value>>(items: &[T]) -> Value {
         Value::Sequence(items.iter().cloned().map(Into::into).collect())
     }
     Ok(match v {
-        ParameterValue::NotSet => return Err("no value given".to_owned()),
+        ParameterValue::NotSet => return Err(ValueError::Missing),
         ParameterValue::Boolean(b) => Value::Bool(*b),
         ParameterValue::Integer(i) => Value::Number((*i).into()),
         ParameterValue::Double(d) => Value::Number((*d).into()),
@@ -197,17 +228,17 @@ mod tests {
             Ok(P::StringArray(vec!["a".into(), "b".into()]))
         );
         assert_eq!(parse_value("[true]"), Ok(P::BooleanArray(vec![true])));
-        assert!(parse_value("[1, 2.0]").is_err());
-        assert!(parse_value("[]").is_err());
-        assert!(parse_value("[[1]]").is_err());
+        assert_eq!(parse_value("[1, 2.0]"), Err(ValueError::MixedArray));
+        assert_eq!(parse_value("[]"), Err(ValueError::EmptyArray));
+        assert_eq!(parse_value("[[1]]"), Err(ValueError::Nested));
     }
 
     #[test]
     fn bad_values_are_errors() {
-        assert!(parse_value("").is_err());
-        assert!(parse_value("{a: 1}").is_err());
+        assert_eq!(parse_value(""), Err(ValueError::Missing));
+        assert_eq!(parse_value("{a: 1}"), Err(ValueError::Mapping));
         assert!(parse_value("99999999999999999999").is_err());
-        assert!(parse_value("[1, 2").is_err());
+        assert!(matches!(parse_value("[1, 2"), Err(ValueError::Yaml(_))));
     }
 }
 

@@ -233,7 +233,7 @@ impl RosArgs {
         if !valid {
             return Err(bad(format!("`{name}` is not a valid parameter name")));
         }
-        let value = parse_value(value).map_err(bad)?;
+        let value = parse_value(value).map_err(|e| bad(e.to_string()))?;
         self.params.push(ParamOverride {
             node: node.map(str::to_owned),
             name: name.to_owned(),

@@ -63,7 +63,7 @@ pub enum ConfigError {
         /// Dotted name.
         name: String,
         /// Why.
-        reason: String,
+        reason: ema_ros::params::ValueError,
     },
 }
 

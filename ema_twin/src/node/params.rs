@@ -78,7 +78,7 @@ pub fn load(overrides: &[(String, ParameterValue)]) -> Result<NodeConfig, Params
             USE_SIM_TIME => use_sim_time = bool_param(name, value)?,
             _ => {
                 let yaml =
-                    to_yaml(value).map_err(|reason| ParamsError::refuse(name, value, reason))?;
+                    to_yaml(value).map_err(|e| ParamsError::refuse(name, value, e.to_string()))?;
                 model_overrides.push((name.clone(), yaml));
                 given.push((name.clone(), value.clone()));
             }
