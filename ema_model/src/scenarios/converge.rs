@@ -2,12 +2,14 @@
 //! `h = Ts/N`, `N = 1, 2, 4, …`; the default is the coarsest `N` whose
 //! figures change by less than the tolerance on halving `h`.
 
+use super::names::{self, FigureName};
 use super::{no_progress, run_transient, Progress, TransientResult};
 use crate::params::{ModelParams, ParamError};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// One row of the study.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct ConvergeRow {
     /// Sub-steps N.
     pub substeps: u32,
@@ -19,11 +21,13 @@ pub struct ConvergeRow {
     /// (None for the finest).
     pub max_rel_change: Option<f64>,
     /// The figure with that change.
-    pub worst_figure: Option<&'static str>,
+    #[serde(deserialize_with = "names::figure_opt")]
+    pub worst_figure: Option<FigureName>,
 }
 
 /// The study.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct ConvergeResult {
     /// Rows, coarse to fine.
     pub rows: Vec<ConvergeRow>,
@@ -35,17 +39,30 @@ pub struct ConvergeResult {
     pub configured_substeps: u32,
 }
 
+/// The names of the figures compared by the study, in [`figures`] order.
+pub const FIGURE_NAMES: [FigureName; 8] = [
+    "t_fd",
+    "t_fc",
+    "dev_at_fd",
+    "dev_at_fc",
+    "dev_max",
+    "peak_omega_m",
+    "peak_iq",
+    "peak_i",
+];
+
 /// Named figures compared by the study.
-pub fn figures(r: &TransientResult) -> [(&'static str, Option<f64>); 8] {
+pub fn figures(r: &TransientResult) -> [(FigureName, Option<f64>); 8] {
+    let n = FIGURE_NAMES;
     [
-        ("t_fd", r.t_fd),
-        ("t_fc", r.t_fc),
-        ("dev_at_fd", r.dev_at_fd),
-        ("dev_at_fc", r.dev_at_fc),
-        ("dev_max", Some(r.dev_max)),
-        ("peak_omega_m", Some(r.peak_omega_m)),
-        ("peak_iq", Some(r.peak_iq)),
-        ("peak_i", Some(r.peak_i)),
+        (n[0], r.t_fd),
+        (n[1], r.t_fc),
+        (n[2], r.dev_at_fd),
+        (n[3], r.dev_at_fc),
+        (n[4], Some(r.dev_max)),
+        (n[5], Some(r.peak_omega_m)),
+        (n[6], Some(r.peak_iq)),
+        (n[7], Some(r.peak_i)),
     ]
 }
 

@@ -1,10 +1,11 @@
 //! Nominal hold at `scenario.theta_o` under load: the steady-state check of
 //! §8 (`static`) and the false-alarm check of §6.1 (`table2`).
 
+use super::names::{self, MonitorName};
 use super::{NoHook, Progress, SampleHook};
 use crate::params::{ModelParams, ParamError};
 use crate::twin::Twin;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Which loads act during the hold.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -17,7 +18,8 @@ pub enum HoldLoads {
 
 /// A load step during a hold: `torque` [N·m] added to the load from
 /// `at` [s] on.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct LoadStep {
     /// Step time [s].
     pub at: f64,
@@ -26,7 +28,8 @@ pub struct LoadStep {
 }
 
 /// Figures of a hold.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct HoldResult {
     /// Mean true iq over the hold [A].
     pub iq_mean: f64,
@@ -37,7 +40,8 @@ pub struct HoldResult {
     /// |θo − θcmd| at the end [rad].
     pub pos_err_end: f64,
     /// Monitors confirmed during the hold (must be empty).
-    pub confirmed: Vec<&'static str>,
+    #[serde(deserialize_with = "names::monitor_list")]
+    pub confirmed: Vec<MonitorName>,
     /// Time of the first confirmation [s], if any.
     pub t_fd: Option<f64>,
     /// Held angle [rad].

@@ -1,8 +1,10 @@
 //! Reference scenarios of docs/model-spec.md §7–§8 as pure functions returning result
-//! structs (the `ema_twin` subcommands print them).
+//! structs (the `ema_twin` subcommands print them as JSON, and the report
+//! reads that JSON back into them, see [`names`]).
 
 pub mod converge;
 pub mod hold;
+pub mod names;
 pub mod schedule;
 pub mod trace;
 pub mod transient;

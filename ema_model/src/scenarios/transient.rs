@@ -8,22 +8,25 @@
 //! and the hardover is injected. Times and deviations are then reported
 //! from `t_FI`, as for `S = 0`, which is exactly the static start.
 
+use super::names::{self, MonitorName};
 use super::{NoHook, Progress, SampleHook, TraceRow};
 use crate::fault::{random_hardover, HardoverKind, HardoverRequest};
 use crate::params::{HardoverMode, ModelParams, ParamError};
 use crate::twin::Twin;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Figures of one transient. Times from `t_FI = 0` [s]; deviation
 /// `|θo − θo(t_FI)|` [rad]; speeds [rad/s]; currents [A] (true plant values).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct TransientResult {
     /// Fault detection time `t_FD` [s] (None: not detected by `t_end`).
     pub t_fd: Option<f64>,
     /// Brake engagement time `t_FC = t_FD + delay` [s].
     pub t_fc: Option<f64>,
     /// Monitor that confirmed first (docs/interface.md name).
-    pub first_monitor: Option<&'static str>,
+    #[serde(deserialize_with = "names::monitor_opt")]
+    pub first_monitor: Option<MonitorName>,
     /// Deviation at `t_FD` [rad].
     pub dev_at_fd: Option<f64>,
     /// Deviation at `t_FC` [rad].
@@ -49,7 +52,8 @@ pub struct TransientResult {
     /// Direct hardover voltage [V].
     pub vd_f: f64,
     /// Every monitor confirmed by `t_end`.
-    pub confirmed: Vec<&'static str>,
+    #[serde(deserialize_with = "names::monitor_list")]
+    pub confirmed: Vec<MonitorName>,
     /// Simulated duration [s].
     pub t_end: f64,
     /// Time history, one row per sample (when recorded).

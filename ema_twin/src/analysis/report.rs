@@ -49,6 +49,37 @@ pub struct Run {
     pub wall: f64,
 }
 
+impl Run {
+    /// The run's JSON read into its result struct `T`: a field renamed,
+    /// missing or of another type makes the run a failure whose error names
+    /// it (the report then says MISSING), never a quiet "—".
+    pub fn typed<T: serde::de::DeserializeOwned>(&mut self) -> Option<T> {
+        let v = self.out.as_ref().ok()?;
+        match T::deserialize(v) {
+            Ok(t) => Some(t),
+            Err(e) => {
+                let name = std::any::type_name::<T>();
+                self.out = Err(format!("its JSON is not a {name}: {e}"));
+                None
+            }
+        }
+    }
+}
+
+/// `x · scale` with `dec` decimals, `—` when absent.
+pub fn fig(x: Option<f64>, scale: f64, dec: usize) -> String {
+    x.map_or_else(|| "—".into(), |x| format!("{:.*}", dec, x * scale))
+}
+
+/// Names joined with ", ", `none` when there are none.
+pub fn names(list: &[&str]) -> String {
+    if list.is_empty() {
+        "none".into()
+    } else {
+        list.join(", ")
+    }
+}
+
 /// Runs subcommands of this binary and collects the report.
 pub struct Ctx {
     exe: PathBuf,

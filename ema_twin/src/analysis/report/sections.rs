@@ -13,9 +13,9 @@ pub use campaign::montecarlo;
 pub use studies::{compliance, identify, sweeps};
 pub use tradeoff::tradeoff;
 
-use super::{num, text, Args, Ctx, Run};
+use super::{fig, names, Args, Ctx, Run};
+use ema_model::scenarios::{ConvergeResult, HoldResult, TransientResult};
 use prose::{parse, HoldFig, TransientFig};
-use serde_json::Value;
 use std::fmt::Write as _;
 
 /// Number of subprocesses (for the progress bar).
@@ -137,33 +137,33 @@ fn transients(ctx: &mut Ctx) {
         let mut args = vec!["transient"];
         args.extend_from_slice(opts);
         args.extend_from_slice(&["--plot", &path]);
-        let r = ctx.run(&args);
+        let mut r = ctx.run(&args);
         let shown_opts = if opts.is_empty() {
             "(defaults)".to_string()
         } else {
             format!("`{}`", opts.join(" "))
         };
-        match &r.out {
-            Ok(v) => {
-                if let Some(f) = parse::<TransientFig>(v) {
+        match r.typed::<TransientResult>() {
+            Some(t) => {
+                if let Some(f) = r.out.as_ref().ok().and_then(parse::<TransientFig>) {
                     figs.push((name, f));
                 }
                 let _ = writeln!(
                     table,
                     "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | [png]({link}) |",
                     shown_opts,
-                    num(v, "t_fd", 1e3, 2),
-                    text(v, "first_monitor"),
-                    num(v, "dev_at_fd", 1e3, 2),
-                    num(v, "dev_at_fc", 1e3, 2),
-                    num(v, "dev_max", 1e3, 2),
-                    num(v, "peak_omega_m", 1.0, 1),
-                    num(v, "peak_iq", 1.0, 2),
-                    num(v, "peak_id", 1.0, 2),
-                    num(v, "peak_i", 1.0, 2),
+                    fig(t.t_fd, 1e3, 2),
+                    t.first_monitor.unwrap_or("—"),
+                    fig(t.dev_at_fd, 1e3, 2),
+                    fig(t.dev_at_fc, 1e3, 2),
+                    fig(Some(t.dev_max), 1e3, 2),
+                    fig(Some(t.peak_omega_m), 1.0, 1),
+                    fig(Some(t.peak_iq), 1.0, 2),
+                    fig(Some(t.peak_id), 1.0, 2),
+                    fig(Some(t.peak_i), 1.0, 2),
                 );
             }
-            Err(_) => fails.push(r),
+            None => fails.push(r),
         }
     }
     ctx.push(&table);
@@ -213,11 +213,11 @@ fn holds(ctx: &mut Ctx) {
     let mut fails = Vec::new();
     let mut table2: Vec<(bool, HoldFig)> = Vec::new();
     for args in holds {
-        let r = ctx.run(args);
-        match &r.out {
-            Ok(v) => {
+        let mut r = ctx.run(args);
+        match r.typed::<HoldResult>() {
+            Some(h) => {
                 if args[1..3] == ["--loads", "table2"] {
-                    if let Some(f) = parse::<HoldFig>(v) {
+                    if let Some(f) = r.out.as_ref().ok().and_then(parse::<HoldFig>) {
                         table2.push((args.contains(&"monitors.osm_filter=none"), f));
                     }
                 }
@@ -225,15 +225,15 @@ fn holds(ctx: &mut Ctx) {
                     t,
                     "| `{}` | {} | {} | {} | {} | {} | {} |",
                     r.shown,
-                    num(v, "iq_mean", 1.0, 4),
-                    num(v, "iq_expected", 1.0, 4),
-                    num(v, "pos_err_max", 1e3, 3),
-                    num(v, "osm_value_max", 1.0, 4),
-                    text(v, "confirmed"),
-                    num(v, "t_fd", 1.0, 4),
+                    fig(Some(h.iq_mean), 1.0, 4),
+                    fig(Some(h.iq_expected), 1.0, 4),
+                    fig(Some(h.pos_err_max), 1e3, 3),
+                    fig(Some(h.osm_value_max), 1.0, 4),
+                    names(&h.confirmed),
+                    fig(h.t_fd, 1.0, 4),
                 );
             }
-            Err(_) => fails.push(r),
+            None => fails.push(r),
         }
     }
     ctx.push(&t);
@@ -261,53 +261,39 @@ fn holds(ctx: &mut Ctx) {
 fn convergence(ctx: &mut Ctx) {
     ctx.push("## 3. Step-size convergence (model-spec.md §8)\n\n");
     let max_n = if ctx.quick { "2" } else { "8" };
-    let r = ctx.run(&["converge", "--max-substeps", max_n]);
+    let mut r = ctx.run(&["converge", "--max-substeps", max_n]);
     cmd_block(ctx, &r);
-    match &r.out {
-        Ok(v) => {
-            let mut t = String::from("| N | h [s] | t_FD [ms] | dev@t_FC [mrad] | dev max [mrad] | peak ωm [rad/s] | max rel. change vs h/2 |\n|---|---|---|---|---|---|---|\n");
-            for row in v
-                .get("rows")
-                .and_then(Value::as_array)
-                .cloned()
-                .unwrap_or_default()
-            {
-                let f = row.get("figures").cloned().unwrap_or(Value::Null);
-                let _ = writeln!(
-                    t,
-                    "| {} | {} | {} | {} | {} | {} | {} |",
-                    row.get("substeps")
-                        .map(|x| x.to_string())
-                        .unwrap_or_default(),
-                    row.get("h")
-                        .and_then(Value::as_f64)
-                        .map(|h| format!("{h:.2e}"))
-                        .unwrap_or_default(),
-                    num(&f, "t_fd", 1e3, 3),
-                    num(&f, "dev_at_fc", 1e3, 3),
-                    num(&f, "dev_max", 1e3, 3),
-                    num(&f, "peak_omega_m", 1.0, 2),
-                    match (
-                        row.get("max_rel_change").and_then(Value::as_f64),
-                        row.get("worst_figure").and_then(Value::as_str)
-                    ) {
-                        (Some(c), Some(wf)) => format!("{:.4} % ({wf})", c * 100.0),
-                        _ => "—".into(),
-                    }
-                );
+    let Some(c) = r.typed::<ConvergeResult>() else {
+        ctx.fail("convergence", &r);
+        return;
+    };
+    let mut t = String::from("| N | h [s] | t_FD [ms] | dev@t_FC [mrad] | dev max [mrad] | peak ωm [rad/s] | max rel. change vs h/2 |\n|---|---|---|---|---|---|---|\n");
+    for row in &c.rows {
+        let f = &row.figures;
+        let _ = writeln!(
+            t,
+            "| {} | {:.2e} | {} | {} | {} | {} | {} |",
+            row.substeps,
+            row.h,
+            fig(f.t_fd, 1e3, 3),
+            fig(f.dev_at_fc, 1e3, 3),
+            fig(Some(f.dev_max), 1e3, 3),
+            fig(Some(f.peak_omega_m), 1.0, 2),
+            match (row.max_rel_change, row.worst_figure) {
+                (Some(c), Some(wf)) => format!("{:.4} % ({wf})", c * 100.0),
+                _ => "—".into(),
             }
-            let _ = writeln!(
-                t,
-                "\nRecommended N (every figure changes < {} % on halving h): {}.\n",
-                num(v, "tolerance", 100.0, 2),
-                v.get("recommended_substeps")
-                    .map(|x| x.to_string())
-                    .unwrap_or("—".into())
-            );
-            ctx.push(&t);
-        }
-        Err(_) => ctx.fail("convergence", &r),
+        );
     }
+    let _ = writeln!(
+        t,
+        "\nRecommended N (every figure changes < {} % on halving h): {}.\n",
+        fig(Some(c.tolerance), 100.0, 2),
+        c.recommended_substeps
+            .map(|x| x.to_string())
+            .unwrap_or("—".into())
+    );
+    ctx.push(&t);
 }
 
 /// Summary of the assumption dependencies and the run time.
