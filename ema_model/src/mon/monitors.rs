@@ -288,8 +288,9 @@ impl MonitorBank {
             None
         };
         // The monitored values in bank order, NaN for a missing one: the bank
-        // holds `ALL` and then `ADDED` (see `new`), so position `k` is always
-        // the same monitor and no per-monitor dispatch on the id is needed; a
+        // holds `ALL` and then `ADDED` (see `new`), so position `k` is the
+        // monitor whose discriminant is `k` (tested below) and no per-monitor
+        // dispatch on the id is needed; a
         // missing and a non-finite value are both stale, so NaN stands for
         // `None` without an `Option` per monitor.
         let nan = f64::NAN;
@@ -308,7 +309,7 @@ impl MonitorBank {
             d_command.unwrap_or(nan),
         ];
         let mut newly_first = None;
-        let n = self.states.len.min(MAX_MONITORS);
+        let n = self.states.len;
         for ((st, pe), &v) in self.states.states[..n]
             .iter_mut()
             .zip(&mut self.persist[..n])
@@ -388,5 +389,27 @@ impl MonitorBank {
         self.runaway_filter.y = 0.0;
         self.sustained.reset();
         self.d_axis.reset();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::OsmFilter;
+
+    /// `update` reads the monitored values by position: position `k` of every
+    /// bank must hold the monitor whose discriminant is `k`.
+    #[test]
+    fn bank_position_is_the_monitor_discriminant() {
+        for filter in [OsmFilter::None, OsmFilter::Lowpass, OsmFilter::Extended] {
+            let mut p = ModelParams::default();
+            p.monitors.osm_filter = filter;
+            let bank = MonitorBank::new(&p);
+            let ids: Vec<MonitorId> = bank.states().iter().map(|s| s.id).collect();
+            assert!(!ids.is_empty());
+            for (k, id) in ids.iter().enumerate() {
+                assert_eq!(*id as usize, k, "{filter:?}: {ids:?}");
+            }
+        }
     }
 }

@@ -21,17 +21,18 @@ pub fn sliding(omega: f64, t_sf: f64, omega_sf: f64) -> f64 {
 /// piecewise linear in `ω`, so the solution is unique: try the sticking
 /// (linear) branch, else the sliding branch with the sign of `b`. This is
 /// what keeps the 0.12 ms friction time constant of the output
-/// (`Tsfo/ωsfo` on `Jo`) stable at any step.
+/// (`Tsfo/ωsfo` on `Jo`) stable at any step. `stick_slope` is `Tsf/ωsf`
+/// [N·m·s/rad], a constant of the shaft that the plant divides once.
 #[inline]
-pub fn solve_dissipative(b: f64, k: f64, c: f64, t_sf: f64, omega_sf: f64) -> f64 {
-    solve_dissipative_with(b, k, c, t_sf, omega_sf, t_sf / omega_sf)
-}
-
-/// [`solve_dissipative`] with the sticking slope `Tsf/ωsf` [N·m·s/rad]
-/// given (`ratio`, a constant of the shaft that the plant divides once).
-#[inline]
-pub fn solve_dissipative_with(b: f64, k: f64, c: f64, t_sf: f64, omega_sf: f64, ratio: f64) -> f64 {
-    let stick = b / (1.0 + k * (c + ratio));
+pub fn solve_dissipative(
+    b: f64,
+    k: f64,
+    c: f64,
+    t_sf: f64,
+    omega_sf: f64,
+    stick_slope: f64,
+) -> f64 {
+    let stick = b / (1.0 + k * (c + stick_slope));
     if stick.abs() <= omega_sf {
         stick
     } else {
@@ -47,7 +48,7 @@ mod tests {
     fn solution_satisfies_equation_on_both_branches() {
         let (k, c, t, w) = (0.8, 0.1, 0.5, 1e-3);
         for b in [-10.0, -1e-3, -1e-6, 0.0, 2e-4, 3e-3, 5.0] {
-            let x = solve_dissipative(b, k, c, t, w);
+            let x = solve_dissipative(b, k, c, t, w, t / w);
             let lhs = x + k * (c * x + sliding(x, t, w));
             assert!(
                 (lhs - b).abs() < 1e-12 * (1.0 + b.abs()),

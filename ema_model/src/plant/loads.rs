@@ -25,15 +25,6 @@ struct Harmonic {
     z0: (f64, f64),
 }
 
-impl Harmonic {
-    /// One Newton step of `1/sqrt(|z|²)` from 1: `|z|` stays `1 ± 1e-16`.
-    #[inline(always)]
-    fn renormalise(&mut self) {
-        let inv = 1.5 - 0.5 * (self.z.0 * self.z.0 + self.z.1 * self.z.1);
-        self.z = (self.z.0 * inv, self.z.1 * inv);
-    }
-}
-
 /// The load generator.
 #[derive(Debug, Clone)]
 pub struct Loads {
@@ -42,11 +33,6 @@ pub struct Loads {
     noise: Option<Noise>,
     /// Random part held over the current control period [N·m].
     noise_now: f64,
-    /// The renormalisation of [`Loads::begin_period`] is still to be
-    /// applied to the phasors: it is done in the loop of the next
-    /// [`Loads::next_harmonics`] (each phasor renormalised, then read and
-    /// rotated, as with two loops), so a period walks the harmonics once.
-    renormalise: bool,
 }
 
 #[derive(Debug, Clone)]
@@ -135,7 +121,6 @@ impl Loads {
             harmonics,
             noise: l.random_enabled.then(|| Noise::new(p)),
             noise_now: 0.0,
-            renormalise: false,
         }
     }
 
@@ -151,14 +136,11 @@ impl Loads {
         if let Some(n) = self.noise.as_mut() {
             self.noise_now = n.next();
         }
-        if self.renormalise {
-            // A period without a sub-step (not in the plant): apply the
-            // pending renormalisation before this one.
-            for hm in &mut self.harmonics {
-                hm.renormalise();
-            }
+        for hm in &mut self.harmonics {
+            // One Newton step of 1/sqrt(|z|²) from 1: |z| stays 1 ± 1e-16.
+            let inv = 1.5 - 0.5 * (hm.z.0 * hm.z.0 + hm.z.1 * hm.z.1);
+            hm.z = (hm.z.0 * inv, hm.z.1 * inv);
         }
-        self.renormalise = true;
         self.static_torque + self.noise_now
     }
 
@@ -167,11 +149,7 @@ impl Loads {
     #[inline]
     pub fn next_harmonics(&mut self) -> f64 {
         let mut sum = 0.0;
-        let renormalise = std::mem::take(&mut self.renormalise);
         for hm in &mut self.harmonics {
-            if renormalise {
-                hm.renormalise();
-            }
             sum += hm.amp * hm.z.1;
             let (c, s) = hm.z;
             hm.z = (c * hm.rot.0 - s * hm.rot.1, s * hm.rot.0 + c * hm.rot.1);
@@ -188,7 +166,6 @@ impl Loads {
             n.reset();
         }
         self.noise_now = 0.0;
-        self.renormalise = false;
     }
 }
 

@@ -83,7 +83,6 @@ struct Consts {
     nd: f64,
     lambda_m: f64,
     kt: f64,
-    j_m: f64,
     t_sfm: f64,
     omega_sfm: f64,
     d_vfm: f64,
@@ -94,7 +93,6 @@ struct Consts {
     d_s: f64,
     half_fp: f64,
     eta: f64,
-    j_o: f64,
     t_sfo: f64,
     omega_sfo: f64,
     d_vfo: f64,
@@ -174,8 +172,10 @@ impl Plant {
     pub fn new(p: &ModelParams, state: PlantState) -> Self {
         let m = &p.motor;
         let d = &p.drivetrain;
+        let h = p.h();
+        let hh = 0.5 * h;
         let c = Consts {
-            h: p.h(),
+            h,
             substeps: p.sim.substeps,
             l: m.l,
             r20: m.r,
@@ -185,7 +185,6 @@ impl Plant {
             nd: m.pole_pairs as f64,
             lambda_m: m.lambda_m,
             kt: p.kt(),
-            j_m: m.j_m,
             t_sfm: m.t_sfm,
             omega_sfm: m.omega_sfm,
             d_vfm: m.d_vfm,
@@ -196,7 +195,6 @@ impl Plant {
             d_s: d.d_s,
             half_fp: 0.5 * d.freeplay,
             eta: d.gear_efficiency,
-            j_o: d.j_o,
             t_sfo: d.t_sfo,
             omega_sfo: d.omega_sfo,
             d_vfo: d.d_vfo,
@@ -209,24 +207,13 @@ impl Plant {
             t_amb: p.thermal.t_amb,
             thermal_decay: (-p.sim.ts / (p.thermal.r_th * p.thermal.c_th)).exp(),
             cogging: Cogging::new(m),
-            l_hh: 0.0,
-            hh_jm: 0.0,
-            h_jm: 0.0,
-            hh_jo: 0.0,
-            h_jo: 0.0,
-            sf_ratio_m: 0.0,
-            sf_ratio_o: 0.0,
-        };
-        let hh = 0.5 * c.h;
-        let c = Consts {
-            l_hh: c.l / hh,
-            hh_jm: hh / c.j_m,
-            h_jm: c.h / c.j_m,
-            hh_jo: hh / c.j_o,
-            h_jo: c.h / c.j_o,
-            sf_ratio_m: c.t_sfm / c.omega_sfm,
-            sf_ratio_o: c.t_sfo / c.omega_sfo,
-            ..c
+            l_hh: m.l / hh,
+            hh_jm: hh / m.j_m,
+            h_jm: h / m.j_m,
+            hh_jo: hh / d.j_o,
+            h_jo: h / d.j_o,
+            sf_ratio_m: m.t_sfm / m.omega_sfm,
+            sf_ratio_o: d.t_sfo / d.omega_sfo,
         };
         Self {
             c,
@@ -349,9 +336,9 @@ impl Plant {
                     (input.vd, input.vq)
                 };
                 self.v_applied = (vd, vq);
-                pmsm::cayley_step_with(s.i, vd, vq, s.omega_m, r, c.l, c.nd, c.lambda_m, c.l_hh)
+                pmsm::cayley_step(s.i, vd, vq, s.omega_m, r, c.l, c.nd, c.lambda_m, c.l_hh)
             }
-            InverterMode::Damper => pmsm::cayley_step_with(
+            InverterMode::Damper => pmsm::cayley_step(
                 s.i,
                 0.0,
                 0.0,
@@ -433,8 +420,7 @@ impl Plant {
         let km = c.hh_jm;
         let bm = s.omega_m + c.h_jm * f_m
             - km * (cm * s.omega_m + friction::sliding(s.omega_m, c.t_sfm, c.omega_sfm));
-        let omega_m1 =
-            friction::solve_dissipative_with(bm, km, cm, c.t_sfm, c.omega_sfm, c.sf_ratio_m);
+        let omega_m1 = friction::solve_dissipative(bm, km, cm, c.t_sfm, c.omega_sfm, c.sf_ratio_m);
 
         // Output shaft kick.
         let t_ext = t_const + t_harm;
@@ -444,8 +430,7 @@ impl Plant {
         let ko = c.hh_jo;
         let bo = s.omega_o + c.h_jo * f_o
             - ko * (co * s.omega_o + friction::sliding(s.omega_o, c.t_sfo, c.omega_sfo));
-        let omega_o1 =
-            friction::solve_dissipative_with(bo, ko, co, c.t_sfo, c.omega_sfo, c.sf_ratio_o);
+        let omega_o1 = friction::solve_dissipative(bo, ko, co, c.t_sfo, c.omega_sfo, c.sf_ratio_o);
 
         // Drift to the end positions.
         s.omega_m = omega_m1;

@@ -29,28 +29,11 @@ impl Currents {
 /// the equation is `L di/dt = u − Z i`; the trapezoid gives
 /// `i₁ = ((L/dt − Z/2) i₀ + u) / (L/dt + Z/2)`: A-stable, second order,
 /// exact for the rotation's modulus (no growth of the free oscillation).
-/// `r_eff` is `R` (inverter on) or `R + Rd` (damper, `vd = vq = 0`).
+/// `r_eff` is `R` (inverter on) or `R + Rd` (damper, `vd = vq = 0`);
+/// `l_dt` is `L/dt` [Ω] (the plant's step is fixed, so it divides once).
 #[inline]
 #[allow(clippy::too_many_arguments)]
 pub fn cayley_step(
-    i: Currents,
-    vd: f64,
-    vq: f64,
-    omega_m: f64,
-    r_eff: f64,
-    l: f64,
-    pole_pairs: f64,
-    lambda_m: f64,
-    dt: f64,
-) -> Currents {
-    cayley_step_with(i, vd, vq, omega_m, r_eff, l, pole_pairs, lambda_m, l / dt)
-}
-
-/// [`cayley_step`] with `L/dt` [Ω] given (`l_dt`: the plant's half step is
-/// fixed, so it divides once).
-#[inline]
-#[allow(clippy::too_many_arguments)]
-pub fn cayley_step_with(
     i: Currents,
     vd: f64,
     vq: f64,
@@ -90,7 +73,7 @@ mod tests {
         let (l, r) = (15e-3, 1.53);
         let mut i = Currents::default();
         for _ in 0..200_000 {
-            i = cayley_step(i, 0.0, 10.0, 0.0, r, l, 10.0, 0.014, 5e-6);
+            i = cayley_step(i, 0.0, 10.0, 0.0, r, l, 10.0, 0.014, l / 5e-6);
         }
         assert!((i.iq - 10.0 / r).abs() < 1e-9, "{i:?}");
         assert!(i.id.abs() < 1e-12);

@@ -27,25 +27,12 @@ pub fn wrap_pi(x: f64) -> f64 {
     }
 }
 
-/// The output stage of a channel: the range mode and whether it quantises
-/// (every profile but `ideal`), combined once at construction so that a
-/// read takes one branch on it.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Output {
-    /// Quantise, then clip to ±range.
-    QuantiseClip,
-    /// Clip to ±range (`ideal`).
-    Clip,
-    /// Wrap into [−π, π), quantise, and wrap the step that rounds up to π.
-    WrapQuantise,
-    /// Wrap into [−π, π) (`ideal`).
-    Wrap,
-}
-
 /// A sampled sensor channel.
 #[derive(Debug, Clone)]
 pub struct Channel {
-    output: Output,
+    mode: RangeMode,
+    /// Quantise to the resolution (every profile but `ideal`).
+    quantise: bool,
     range: f64,
     q: f64,
     inv_q: f64,
@@ -85,12 +72,8 @@ impl Channel {
         }
         let noise_sigma = if ideal { 0.0 } else { p.noise_sigma };
         Self {
-            output: match (mode, ideal) {
-                (RangeMode::Clip, false) => Output::QuantiseClip,
-                (RangeMode::Clip, true) => Output::Clip,
-                (RangeMode::Wrap, false) => Output::WrapQuantise,
-                (RangeMode::Wrap, true) => Output::Wrap,
-            },
+            mode,
+            quantise: !ideal,
             range: p.range,
             q: p.resolution,
             inv_q: 1.0 / p.resolution,
@@ -107,23 +90,19 @@ impl Channel {
     /// single-turn angle for the once-per-turn nonlinearity.
     #[inline(always)]
     pub fn read(&mut self, x: f64, turn_angle: f64) -> f64 {
-        match self.output {
-            Output::QuantiseClip | Output::Clip => self.read_clip(x, turn_angle),
-            Output::WrapQuantise | Output::Wrap => self.read_wrap(x, turn_angle),
+        match self.mode {
+            RangeMode::Clip => self.read_clip(x, turn_angle),
+            RangeMode::Wrap => self.read_wrap(x, turn_angle),
         }
     }
 
     /// [`Channel::read`] of a channel built with [`RangeMode::Clip`]: the
-    /// suite knows each channel's range mode, so only the quantisation is
-    /// tested (one branch instead of the dispatch on the output stage).
+    /// suite knows each channel's range mode, so a read skips the dispatch.
     #[inline(always)]
     pub(crate) fn read_clip(&mut self, x: f64, turn_angle: f64) -> f64 {
-        debug_assert!(matches!(self.output, Output::QuantiseClip | Output::Clip));
-        let mut y = x + self.bias;
-        if self.perturbed {
-            y = self.perturb(y, turn_angle);
-        }
-        if self.output == Output::QuantiseClip {
+        debug_assert_eq!(self.mode, RangeMode::Clip);
+        let y = self.biased(x, turn_angle);
+        if self.quantise {
             clamp_sym(round_fast(y * self.inv_q) * self.q, self.range)
         } else {
             clamp_sym(y, self.range)
@@ -134,12 +113,9 @@ impl Channel {
     /// [`Channel::read_clip`]).
     #[inline(always)]
     pub(crate) fn read_wrap(&mut self, x: f64, turn_angle: f64) -> f64 {
-        debug_assert!(matches!(self.output, Output::WrapQuantise | Output::Wrap));
-        let mut y = x + self.bias;
-        if self.perturbed {
-            y = self.perturb(y, turn_angle);
-        }
-        if self.output == Output::WrapQuantise {
+        debug_assert_eq!(self.mode, RangeMode::Wrap);
+        let y = self.biased(x, turn_angle);
+        if self.quantise {
             let y = round_fast(wrap_pi(y) * self.inv_q) * self.q;
             if y >= PI {
                 y - TAU
@@ -148,6 +124,18 @@ impl Channel {
             }
         } else {
             wrap_pi(y)
+        }
+    }
+
+    /// `x` with the bias and, for a perturbed channel, the nonlinearity and
+    /// the noise: the value before the output stage.
+    #[inline(always)]
+    fn biased(&mut self, x: f64, turn_angle: f64) -> f64 {
+        let y = x + self.bias;
+        if self.perturbed {
+            self.perturb(y, turn_angle)
+        } else {
+            y
         }
     }
 
