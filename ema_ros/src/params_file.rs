@@ -76,29 +76,6 @@ fn key_text(key: &Value) -> Option<String> {
     }
 }
 
-fn flatten(
-    prefix: &str,
-    map: &Mapping,
-    out: &mut Vec<(String, ParameterValue)>,
-) -> Result<(), String> {
-    for (key, value) in map {
-        let key = key_text(key).ok_or_else(|| format!("parameter key {key:?} is not a name"))?;
-        let name = if prefix.is_empty() {
-            key
-        } else {
-            format!("{prefix}.{key}")
-        };
-        match value {
-            Value::Mapping(inner) => flatten(&name, inner, out)?,
-            other => {
-                let value = from_yaml(other).map_err(|e| format!("parameter `{name}`: {e}"))?;
-                out.push((name, value));
-            }
-        }
-    }
-    Ok(())
-}
-
 fn collect_sections(
     node_path: &str,
     map: &Mapping,
@@ -177,13 +154,13 @@ impl ParamsFile {
     /// The parameters for the node `node_fqn` as ROS parameter values, in
     /// order, later ones winning.
     pub fn params_for(&self, node_fqn: &str) -> Result<Vec<(String, ParameterValue)>, String> {
-        let mut out = Vec::new();
-        for (pattern, params) in &self.sections {
-            if node_pattern_matches(pattern, node_fqn) {
-                flatten("", params, &mut out)?;
-            }
-        }
-        Ok(out)
+        self.yaml_params_for(node_fqn)?
+            .into_iter()
+            .map(|(name, value)| match from_yaml(&value) {
+                Ok(v) => Ok((name, v)),
+                Err(e) => Err(format!("parameter `{name}`: {e}")),
+            })
+            .collect()
     }
 
     /// The parameters for the node `node_fqn` with their YAML values as

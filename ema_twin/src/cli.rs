@@ -67,17 +67,23 @@ impl Common {
 
     /// Where the parameters come from: `--params`, `-p`, then `--ros-args`.
     pub fn sources(&self) -> Result<ParamSources, ConfigError> {
+        ParamSources::new(self.params.as_deref(), &self.set, &self.ros()?)
+    }
+
+    /// One line per `--ros-args` argument that has no effect offline (the
+    /// node's ignored arguments, topic remaps, `--log-level`), for the
+    /// command to print once.
+    pub fn ros_args_warnings(&self) -> Result<Vec<String>, ConfigError> {
         let ros = self.ros()?;
-        for w in ros.warnings() {
-            eprintln!("ema_twin: warning: {w}");
-        }
+        let mut out = ros.warnings();
         if !ros.remaps.is_empty() || !ros.log_levels.is_empty() {
-            eprintln!(
-                "ema_twin: warning: topic remaps and --log-level have no effect on an offline \
-                 command (it has no topics or logger)"
+            out.push(
+                "topic remaps and --log-level have no effect on an offline command (it has no \
+                 topics or logger)"
+                    .to_owned(),
             );
         }
-        ParamSources::new(self.params.as_deref(), &self.set, &ros)
+        Ok(out)
     }
 
     /// Whether any parameter source besides the defaults is given.

@@ -77,3 +77,22 @@ fn bad_input_exits_with_status_2() {
         assert_eq!(ema_twin::run(argv), 2, "{line:?}");
     }
 }
+
+#[test]
+fn ros_arguments_without_an_offline_effect_are_named_once() {
+    let quiet = common_of(&["ema_twin", "transient", "--ros-args", "-r", "__ns:=/left"]);
+    assert!(quiet.ros_args_warnings().unwrap().is_empty());
+    let c = common_of(&[
+        "ema_twin",
+        "transient",
+        "--ros-args",
+        "-r",
+        "joint_states:=/js",
+        "--enclave",
+        "/e",
+    ]);
+    let w = c.ros_args_warnings().unwrap();
+    assert_eq!(w.len(), 2, "{w:?}");
+    assert!(w[0].contains("--enclave"), "{w:?}");
+    assert!(w[1].contains("topic remaps"), "{w:?}");
+}

@@ -66,11 +66,6 @@ impl Run {
     }
 }
 
-/// `x · scale` with `dec` decimals, `—` when absent.
-pub fn fig(x: Option<f64>, scale: f64, dec: usize) -> String {
-    x.map_or_else(|| "—".into(), |x| format!("{:.*}", dec, x * scale))
-}
-
 /// Names joined with ", ", `none` when there are none.
 pub fn names(list: &[&str]) -> String {
     if list.is_empty() {
@@ -188,22 +183,14 @@ fn last_lines(s: &str) -> String {
 
 /// Formats `v[key] * scale` with `dec` decimals, `—` when null/missing.
 pub fn num(v: &Value, key: &str, scale: f64, dec: usize) -> String {
-    match v.get(key).and_then(Value::as_f64) {
-        Some(x) => format!("{:.*}", dec, x * scale),
-        None => "—".into(),
-    }
+    sections::prose::fmt(v.get(key).and_then(Value::as_f64), scale, dec)
 }
 
 /// A string field, `—` when null/missing; lists joined with ", ".
 pub fn text(v: &Value, key: &str) -> String {
     match v.get(key) {
         Some(Value::String(s)) => s.clone(),
-        Some(Value::Array(a)) if a.is_empty() => "none".into(),
-        Some(Value::Array(a)) => a
-            .iter()
-            .filter_map(Value::as_str)
-            .collect::<Vec<_>>()
-            .join(", "),
+        Some(Value::Array(a)) => names(&a.iter().filter_map(Value::as_str).collect::<Vec<_>>()),
         _ => "—".into(),
     }
 }

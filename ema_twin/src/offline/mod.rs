@@ -45,6 +45,9 @@ pub enum OfflineError {
 
 /// Loads the configuration of the common options.
 pub fn load_config(c: &Common) -> Result<Config, OfflineError> {
+    for w in c.ros_args_warnings()? {
+        eprintln!("ema_twin: warning: {w}");
+    }
     Ok(config::load(&c.sources()?)?)
 }
 

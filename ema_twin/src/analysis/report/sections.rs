@@ -13,9 +13,9 @@ pub use campaign::montecarlo;
 pub use studies::{compliance, identify, sweeps};
 pub use tradeoff::tradeoff;
 
-use super::{fig, names, Args, Ctx, Run};
+use super::{names, Args, Ctx, Run};
 use ema_model::scenarios::{ConvergeResult, HoldResult, TransientResult};
-use prose::{parse, HoldFig, TransientFig};
+use prose::{fmt, parse, HoldFig, TransientFig};
 use std::fmt::Write as _;
 
 /// Number of subprocesses (for the progress bar).
@@ -152,15 +152,15 @@ fn transients(ctx: &mut Ctx) {
                     table,
                     "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | [png]({link}) |",
                     shown_opts,
-                    fig(t.t_fd, 1e3, 2),
+                    fmt(t.t_fd, 1e3, 2),
                     t.first_monitor.unwrap_or("—"),
-                    fig(t.dev_at_fd, 1e3, 2),
-                    fig(t.dev_at_fc, 1e3, 2),
-                    fig(Some(t.dev_max), 1e3, 2),
-                    fig(Some(t.peak_omega_m), 1.0, 1),
-                    fig(Some(t.peak_iq), 1.0, 2),
-                    fig(Some(t.peak_id), 1.0, 2),
-                    fig(Some(t.peak_i), 1.0, 2),
+                    fmt(t.dev_at_fd, 1e3, 2),
+                    fmt(t.dev_at_fc, 1e3, 2),
+                    fmt(Some(t.dev_max), 1e3, 2),
+                    fmt(Some(t.peak_omega_m), 1.0, 1),
+                    fmt(Some(t.peak_iq), 1.0, 2),
+                    fmt(Some(t.peak_id), 1.0, 2),
+                    fmt(Some(t.peak_i), 1.0, 2),
                 );
             }
             None => fails.push(r),
@@ -225,12 +225,12 @@ fn holds(ctx: &mut Ctx) {
                     t,
                     "| `{}` | {} | {} | {} | {} | {} | {} |",
                     r.shown,
-                    fig(Some(h.iq_mean), 1.0, 4),
-                    fig(Some(h.iq_expected), 1.0, 4),
-                    fig(Some(h.pos_err_max), 1e3, 3),
-                    fig(Some(h.osm_value_max), 1.0, 4),
+                    fmt(Some(h.iq_mean), 1.0, 4),
+                    fmt(Some(h.iq_expected), 1.0, 4),
+                    fmt(Some(h.pos_err_max), 1e3, 3),
+                    fmt(Some(h.osm_value_max), 1.0, 4),
                     names(&h.confirmed),
-                    fig(h.t_fd, 1.0, 4),
+                    fmt(h.t_fd, 1.0, 4),
                 );
             }
             None => fails.push(r),
@@ -275,10 +275,10 @@ fn convergence(ctx: &mut Ctx) {
             "| {} | {:.2e} | {} | {} | {} | {} | {} |",
             row.substeps,
             row.h,
-            fig(f.t_fd, 1e3, 3),
-            fig(f.dev_at_fc, 1e3, 3),
-            fig(Some(f.dev_max), 1e3, 3),
-            fig(Some(f.peak_omega_m), 1.0, 2),
+            fmt(f.t_fd, 1e3, 3),
+            fmt(f.dev_at_fc, 1e3, 3),
+            fmt(Some(f.dev_max), 1e3, 3),
+            fmt(Some(f.peak_omega_m), 1.0, 2),
             match (row.max_rel_change, row.worst_figure) {
                 (Some(c), Some(wf)) => format!("{:.4} % ({wf})", c * 100.0),
                 _ => "—".into(),
@@ -288,7 +288,7 @@ fn convergence(ctx: &mut Ctx) {
     let _ = writeln!(
         t,
         "\nRecommended N (every figure changes < {} % on halving h): {}.\n",
-        fig(Some(c.tolerance), 100.0, 2),
+        fmt(Some(c.tolerance), 100.0, 2),
         c.recommended_substeps
             .map(|x| x.to_string())
             .unwrap_or("—".into())
