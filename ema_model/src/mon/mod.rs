@@ -6,6 +6,7 @@
 pub mod current_magnitude;
 pub mod d_axis_command;
 pub mod monitors;
+pub mod over_speed;
 pub mod persistence;
 pub mod reaction;
 pub mod runaway;

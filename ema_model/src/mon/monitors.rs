@@ -7,6 +7,7 @@
 use std::ops::Deref;
 
 use super::d_axis_command::{DAxisReplica, DCommand};
+use super::over_speed::OverSpeedFilter;
 use super::persistence::Persistence;
 use super::runaway::speed_away;
 use super::sustained_deviation::SustainedDeviation;
@@ -17,7 +18,8 @@ use crate::params::{ModelParams, VoltageLimit};
 /// The monitors, in the order of `ema_msgs/MonitorFlags.monitors`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum MonitorId {
-    /// `|ωo,MON| > ωth` (after the `[A17]` filter).
+    /// The over-speed monitor (OSM, [`super::over_speed`]): `|ωo,MON| > ωth`
+    /// (after the `[A17]` filter).
     OverSpeed,
     /// `|iq,MON| > Ith`.
     OverCurrent,
@@ -166,7 +168,7 @@ impl Deref for MonitorStates {
 pub struct MonitorBank {
     states: MonitorStates,
     persist: [Persistence; MAX_MONITORS],
-    osm_filter: Option<Lowpass1>,
+    osm_speed: OverSpeedFilter,
     runaway_filter: Lowpass1,
     eps_r: f64,
     sustained: SustainedDeviation,
@@ -231,10 +233,7 @@ impl MonitorBank {
         Self {
             states,
             persist,
-            osm_filter: m
-                .osm_filter
-                .lowpass()
-                .then(|| Lowpass1::new(m.osm_filter_hz, p.sim.ts)),
+            osm_speed: OverSpeedFilter::new(m, p.sim.ts),
             runaway_filter: Lowpass1::new(m.runaway_filter_hz, p.sim.ts),
             eps_r: m.runaway_deviation,
             sustained: SustainedDeviation::new(m.sustained_filter_hz, p.sim.ts),
@@ -264,10 +263,7 @@ impl MonitorBank {
         }
         let dt = self.dt.1;
         let omega_o = x.omega_o.filter(|v| v.is_finite());
-        let osm = omega_o.map(|w| match &mut self.osm_filter {
-            Some(f) => f.step_dt(w, dt),
-            None => w,
-        });
+        let osm = omega_o.map(|w| self.osm_speed.step(w, dt));
         let eps_r = self.eps_r;
         let added = self.states.len > MonitorId::ALL.len();
         let omega_r = if added {
@@ -383,9 +379,7 @@ impl MonitorBank {
             st.stale = false;
             st.value = 0.0;
         }
-        if let Some(f) = &mut self.osm_filter {
-            f.y = 0.0;
-        }
+        self.osm_speed.reset();
         self.runaway_filter.y = 0.0;
         self.sustained.reset();
         self.d_axis.reset();
