@@ -36,27 +36,24 @@
 use ema_msgs::topics;
 use std::cell::RefCell;
 use std::io::Write as _;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use ema_msgs::msg::{MonitorFlags, MotorCurrents};
 use ema_msgs::std_types::{
     DiagnosticArray, Float64, JointState, Temperature, Trigger, TriggerResponse,
 };
-use ema_ros::names::NameResolver;
-use ema_ros::node::{node_options, parameter_overrides, with_descriptors};
 use ema_ros::outbox::Outbox;
+use ema_ros::params::ParamsError;
 use ema_ros::ros2_client::{Publisher, Subscription};
 use ema_ros::service::ServiceServer;
-use ema_ros::{context, qos, RosArgs, RosError, RosNode, Shutdown};
+use ema_ros::{context, qos, startup, RosError, RosNode, Shutdown, Startup, StartupError};
 use smol::future::FutureExt as _;
 use smol::stream::StreamExt as _;
 
 use crate::checks::{Checks, Input};
 use crate::params::{self, MonitorConfig};
 use crate::report::{self, MonitorNodeDiagnostics};
-use ema_ros::log::{Level, Logger, Throttle};
+use ema_ros::log::{Logger, Throttle};
 
 /// The node's name before `__node` remaps.
 pub const NODE_NAME: &str = "ema_monitor";
@@ -64,30 +61,13 @@ pub const NODE_NAME: &str = "ema_monitor";
 /// Depth of the sensor subscriptions (a 1 kHz stream survives a 100 ms stall).
 pub const SENSOR_DEPTH: usize = 100;
 
-/// Why the node did not start.
-#[derive(Debug, thiserror::Error)]
-pub enum NodeError {
-    /// ROS plumbing (arguments, names, context, entities, signals).
-    #[error(transparent)]
-    Ros(#[from] RosError),
-    /// Arguments that are not ROS arguments.
-    #[error("unexpected argument `{0}`: ema_monitor takes ROS arguments only (`ema_monitor --ros-args -p name:=value ...`)")]
-    AppArgs(String),
-    /// A refused parameter.
-    #[error(transparent)]
-    Params(#[from] params::ParamsError),
-}
+/// How the node is run, for the message refusing other arguments.
+const COMMAND: &str = "ema_monitor";
 
 /// Runs the node with `args` (the command line without the program name);
 /// returns the exit status (0, or 2 on a start-up error).
 pub fn main(args: &[String]) -> i32 {
-    match run(args) {
-        Ok(()) => 0,
-        Err(e) => {
-            eprintln!("ema_monitor: error: {e}");
-            2
-        }
-    }
+    startup::exit_status(NODE_NAME, run(args))
 }
 
 struct Entities {
@@ -340,20 +320,9 @@ const OUTBOX_DEPTH: usize = qos::DEFAULT_DEPTH;
 /// Longer than most functions on purpose: it is the node's start-up and
 /// shut-down sequence, whose DDS entities must be dropped in the reverse of
 /// the order they are created here; one function keeps that order visible.
-pub fn run(args: &[String]) -> Result<(), NodeError> {
-    let (ros_args, app_args) = RosArgs::parse(args.iter().cloned()).map_err(RosError::from)?;
-    if let Some(first) = app_args.first() {
-        return Err(NodeError::AppArgs(first.clone()));
-    }
-    let names = NameResolver::new(NODE_NAME, "/", &ros_args).map_err(RosError::from)?;
-    let logger = Logger::new(
-        names.node_name(),
-        Level::from_args(&ros_args, names.node_name()),
-    );
-    for warning in ros_args.warnings() {
-        logger.warn(&warning);
-    }
-    let config = params::load(&parameter_overrides(&ros_args, &names)?)?;
+pub fn run(args: &[String]) -> Result<(), StartupError> {
+    let start = Startup::from_args(NODE_NAME, COMMAND, args)?;
+    let config = params::load(&start.overrides)?;
     let MonitorConfig {
         ref model,
         node: ref np,
@@ -361,7 +330,7 @@ pub fn run(args: &[String]) -> Result<(), NodeError> {
         ..
     } = config;
     if use_sim_time {
-        logger.warn(
+        start.logger.warn(
             "use_sim_time has no effect on ema_monitor: persistence runs on the inputs' stamps, \
              staleness on the wall clock",
         );
@@ -370,16 +339,13 @@ pub fn run(args: &[String]) -> Result<(), NodeError> {
 
     // DDS entities, in the order they must be dropped in reverse.
     let context = context::make_context()?;
-    let frozen = Arc::new(AtomicBool::new(false));
-    let descriptors = params::descriptors(&config).map_err(params::ParamsError::from)?;
-    let options = with_descriptors(
-        node_options(&config.declared)
-            .parameter_validator(params::read_only_validator(frozen.clone())),
+    let descriptors = params::descriptors(&config).map_err(ParamsError::from)?;
+    let (mut ros, logger) = start.read_only_node(
+        &context,
+        &config.declared,
         descriptors,
-    );
-    let mut ros = RosNode::new(&context, names, options)?;
-    frozen.store(true, Ordering::SeqCst);
-    logger.attach_rosout(ros.node().logging_handle());
+        params::READ_ONLY_REASON,
+    )?;
     let entities = Entities::new(&mut ros)?;
     let spinner = ros.spinner()?;
 

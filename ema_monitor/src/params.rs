@@ -35,11 +35,8 @@
 //! Unknown names, wrong types and out-of-range values refuse start-up with
 //! a message naming the parameter. All parameters are declared read-only.
 
-use std::sync::atomic::AtomicBool;
-use std::sync::Arc;
-
 use ema_model::params::{apply_flat, ModelParams};
-use ema_ros::params::{flatten, to_yaml, ParameterValue, Validator};
+use ema_ros::params::{flatten, to_yaml, ParameterValue};
 use ema_ros::params_describe::{self, DocTable, Undocumented};
 use ema_ros::ros2_client::parameters::ParameterDescriptor;
 use serde_yaml::Value;
@@ -272,18 +269,16 @@ pub fn descriptors(cfg: &MonitorConfig) -> Result<Vec<ParameterDescriptor>, Undo
     params_describe::descriptors(&cfg.declared, &doc_table(), &|n, v| accepts(cfg, n, v))
 }
 
-/// The parameter validator of the node: read-only once it runs.
-pub fn read_only_validator(frozen: Arc<AtomicBool>) -> Box<Validator> {
-    ema_ros::params::read_only_validator(
-        frozen,
-        "ema_monitor does not change its checks while it runs",
-    )
-}
+/// Why the node's parameters are read-only once it runs (`ros2 param set`
+/// is refused with this reason; `use_sim_time` is checked by `ros2-client`
+/// itself, any bool).
+pub const READ_ONLY_REASON: &str = "ema_monitor does not change its checks while it runs";
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use std::sync::atomic::Ordering;
+    use std::sync::atomic::{AtomicBool, Ordering};
+    use std::sync::Arc;
     use ParameterValue as P;
 
     fn p(name: &str, v: P) -> (String, P) {
@@ -348,7 +343,7 @@ mod tests {
     #[test]
     fn sets_are_refused_once_frozen() {
         let frozen = Arc::new(AtomicBool::new(false));
-        let v = read_only_validator(frozen.clone());
+        let v = ema_ros::params::read_only_validator(frozen.clone(), READ_ONLY_REASON);
         assert!(v("node.input_timeout", &P::Double(2.0)).is_ok());
         frozen.store(true, Ordering::SeqCst);
         assert!(v("node.input_timeout", &P::Double(2.0))

@@ -25,6 +25,8 @@
 
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
+use ema_ros::cadence::Cadence;
+
 use crate::monitoring::{
     self, kv, monitor_levels, FaultFlags, MonitorDiagnostics, MonitorLevels, ERROR, OK, STALE, WARN,
 };
@@ -35,6 +37,9 @@ use crate::checks::{Checks, Input};
 
 /// Least wall time between two arrays sent on a change.
 pub const HOLDOFF: Duration = Duration::from_millis(20);
+
+/// [`HOLDOFF`] in nanoseconds, for the [`Cadence`].
+const HOLDOFF_NS: i64 = HOLDOFF.as_nanos() as i64;
 
 fn wall_now() -> Time {
     let d = SystemTime::now()
@@ -88,10 +93,9 @@ struct Signature {
 #[derive(Debug)]
 pub struct MonitorNodeDiagnostics {
     monitors: MonitorDiagnostics,
-    period: Duration,
-    last_sent: Option<Instant>,
-    last: Option<Signature>,
-    pending: bool,
+    cadence: Cadence<Signature>,
+    /// The origin of the cadence's wall-clock times.
+    epoch: Instant,
 }
 
 impl MonitorNodeDiagnostics {
@@ -105,11 +109,14 @@ impl MonitorNodeDiagnostics {
     ) -> MonitorNodeDiagnostics {
         MonitorNodeDiagnostics {
             monitors: MonitorDiagnostics::new(node_name, hardware_id, ts),
-            period: Duration::from_secs_f64(period_s),
-            last_sent: None,
-            last: None,
-            pending: false,
+            cadence: Cadence::new(period_s, HOLDOFF_NS),
+            epoch: Instant::now(),
         }
+    }
+
+    /// `now` as the cadence's time [ns].
+    fn ns(&self, now: Instant) -> i64 {
+        i64::try_from(now.saturating_duration_since(self.epoch).as_nanos()).unwrap_or(i64::MAX)
     }
 
     /// Whether an array is due now.
@@ -120,23 +127,13 @@ impl MonitorNodeDiagnostics {
             last_bad: Input::ALL.map(|i| checks.stats(i).last_bad),
             detected: checks.detection().is_some(),
         };
-        if self.last != Some(sig) {
-            self.last = Some(sig);
-            self.pending = true;
-        }
-        match self.last_sent {
-            None => true,
-            Some(t) => {
-                let since = now.saturating_duration_since(t);
-                since >= self.period || (self.pending && since >= HOLDOFF)
-            }
-        }
+        self.cadence.observe(sig, false);
+        self.cadence.due(self.ns(now))
     }
 
     /// The array now.
     pub fn build(&mut self, checks: &Checks, now: Instant) -> DiagnosticArray {
-        self.last_sent = Some(now);
-        self.pending = false;
+        self.cadence.sent(self.ns(now));
         let first = checks.detection().map(|d| d.first);
         let mut status = self.monitors.statuses(checks.states(), first);
         status.push(self.inputs_status(checks, now));

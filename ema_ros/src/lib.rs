@@ -13,7 +13,11 @@
 //! * [`outbox`]: keep-last queue to a publishing task, so a full reliable
 //!   send window never stalls the task that makes the samples;
 //! * [`service`]: typed servers and clients with the Enhanced mapping;
+//! * [`startup`]: the start-up both nodes share (arguments, names, log,
+//!   parameter overrides, a read-only node) and [`StartupError`];
 //! * [`shutdown`]: SIGINT / SIGTERM handling for an orderly stop;
+//! * [`cadence`]: when a `diagnostics` array is due (every period, and soon
+//!   after a change);
 //! * [`log`]: the nodes' rcl-style log (stderr and `/rosout`), `--log-level`;
 //! * [`cdr`]: serialised messages (CDR with its encapsulation header);
 //! * [`raw`]: DDS readers and writers of raw CDR, for the recorder and
@@ -45,6 +49,7 @@
 
 #![warn(missing_docs)]
 
+pub mod cadence;
 pub mod cdr;
 pub mod context;
 pub mod error;
@@ -60,11 +65,13 @@ pub mod raw;
 pub mod ros_args;
 pub mod service;
 pub mod shutdown;
+pub mod startup;
 
 pub use error::RosError;
 pub use node::RosNode;
 pub use ros_args::RosArgs;
 pub use shutdown::Shutdown;
+pub use startup::{Startup, StartupError};
 
 /// `ros2-client`, re-exported so nodes use the same version.
 pub use ros2_client;

@@ -181,7 +181,7 @@ fn dds_error(
     }
 }
 
-/// A raw reader of `name` [`type_name`] with `qos`.
+/// A raw reader of `name` (of type `type_name`) with `qos`.
 pub fn reader(
     context: &Context,
     node: &Node,
@@ -199,7 +199,7 @@ pub fn reader(
         .map_err(|e| dds_error("reader", name, type_name, e))
 }
 
-/// A raw writer of `name` [`type_name`] with `qos`.
+/// A raw writer of `name` (of type `type_name`) with `qos`.
 pub fn writer(
     context: &Context,
     node: &Node,

@@ -4,8 +4,11 @@
 //! * [`cli`]: the command line (clap) and the offline commands' `--ros-args`;
 //! * [`config`]: the one parameter pipeline of the node and the offline
 //!   commands (defaults, rcl-matched file sections, `-p` overrides);
+//! * [`output`]: what the twin publishes, computed from the model without
+//!   DDS (snapshots, messages, diagnostics, publish schedule), shared by
+//!   the node and `--record` bags;
 //! * [`node`]: the ROS 2 node (`ema_twin run`): the model thread, topics,
-//!   services, diagnostics, timing;
+//!   commands, services, scheduling;
 //! * [`offline`]: `transient`, `hold`, `converge`, `bench`;
 //! * [`analysis`]: `identify`, `compliance`, `stability`, `sweep`,
 //!   `montecarlo`, `report`;
@@ -18,6 +21,7 @@ pub mod cli;
 pub mod config;
 pub mod node;
 pub mod offline;
+pub mod output;
 pub mod plots;
 pub mod progress;
 

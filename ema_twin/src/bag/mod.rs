@@ -7,7 +7,7 @@
 //! * [`sim_record`]: offline runs driven by a command bag and written as a
 //!   bag (`transient|hold --cmd-bag BAG --record OUT`).
 //!
-//! [`raw`] moves serialized CDR between DDS and the bag untouched;
+//! [`ema_ros::raw`] moves serialized CDR between DDS and the bag untouched;
 //! [`suite`] knows the suite's topics, types, schemas and QoS.
 
 pub mod play;

@@ -13,7 +13,7 @@
 //!   [`ema_bag::BagError`]'s message), every selected message must be
 //!   little-endian CDR, and a `std_msgs/msg/Float64` must decode to a finite
 //!   number. Any failure: the error, exit status 2, nothing published.
-//! * The bytes are published as stored ([`super::raw`]); QoS reliable,
+//! * The bytes are published as stored ([`ema_ros::raw`]); QoS reliable,
 //!   volatile, keep-last = the number of messages (10 ..= 10 000), so a slow
 //!   reliable subscriber is repaired rather than overwritten. With `--wait-subscribers N` the player waits
 //!   until every topic has N matched subscribers (so nothing is lost to

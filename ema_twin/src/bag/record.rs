@@ -9,7 +9,7 @@
 //!   relative suite names, `-r from:=to` remaps); a name that is not a suite
 //!   topic takes its type from DDS discovery (waiting up to
 //!   `--discovery-timeout`), which must be a type of the `ema_msgs` registry.
-//! * Each message is stored as the raw CDR bytes received ([`super::raw`]),
+//! * Each message is stored as the raw CDR bytes received ([`ema_ros::raw`]),
 //!   log time = wall-clock receive time, publish time = the writer's source
 //!   timestamp. A topic enters the bag with its first message.
 //! * Stdout: `ema_twin record: recording N topic(s) to DIR ...` once the

@@ -28,12 +28,12 @@ use super::play;
 use super::suite;
 use super::BagCmdError;
 use crate::config::{NodeParams, TimeMode};
-use crate::node::clock::TimeBase;
-use crate::node::commands::{Input, InputStats};
-use crate::node::diagnostics::Diagnostics;
-use crate::node::model::Snapshot;
-use crate::node::timing::{Schedule, TimingStats};
-use crate::node::topics::{self, Templates};
+use crate::output::clock::TimeBase;
+use crate::output::diagnostics::Diagnostics;
+use crate::output::inputs::{Input, InputStats};
+use crate::output::messages::{self, Templates};
+use crate::output::schedule::{Schedule, TimingStats};
+use crate::output::Snapshot;
 use ema_ros::cdr::to_cdr;
 
 /// A bag's commands as a schedule, and how many of each.
@@ -194,23 +194,12 @@ impl SimRecorder {
     }
 
     fn snapshot(&self, twin: &Twin) -> Snapshot {
-        let sample = *twin.sample();
-        let ns = |k: u64| (k as i64).saturating_mul(self.ts_ns);
-        let reaction = twin.reaction();
-        Snapshot {
-            node_ns: ns(sample.k),
-            sample,
-            monitors: *twin.monitors().states(),
-            first: reaction.first,
-            fault_detected_ns: reaction.k_fd.map(ns),
-            fault_ns: twin.fault().map(|f| ns(f.k_fi)),
-            load_extra: twin.load_extra(),
-            timing: TimingStats {
-                sent: self.n,
-                ..TimingStats::default()
-            },
-            resets: 0,
-        }
+        let timing = TimingStats {
+            sent: self.n,
+            ..TimingStats::default()
+        };
+        let ts_ns = self.ts_ns;
+        Snapshot::of(twin, |k| (k as i64).saturating_mul(ts_ns), timing, 0)
     }
 
     /// Finishes the bag; the first write error, if any, is returned here.
@@ -282,14 +271,20 @@ impl SampleHook for SimRecorder {
             ),
             (
                 ids.joints,
-                to_cdr(&topics::joint_state(&s, header.clone(), &self.templates)),
+                to_cdr(&messages::joint_state(&s, header.clone(), &self.templates)),
             ),
-            (ids.currents, to_cdr(&topics::currents(&s, header.clone()))),
+            (
+                ids.currents,
+                to_cdr(&messages::currents(&s, header.clone())),
+            ),
             (
                 ids.temperature,
-                to_cdr(&topics::temperature(&s, header.clone())),
+                to_cdr(&messages::temperature(&s, header.clone())),
             ),
-            (ids.flags, to_cdr(&topics::monitor_flags(&s, header, &time))),
+            (
+                ids.flags,
+                to_cdr(&messages::monitor_flags(&s, header, &time)),
+            ),
         ];
         for (id, bytes) in msgs {
             self.put(id, ns, bytes);

@@ -10,26 +10,28 @@
 //! * the **model thread** ([`model`]) owns the twin, steps it at `Ts`, paces
 //!   itself against the wall clock ([`timing`], optionally with SCHED_FIFO
 //!   and a CPU of its own: [`sched`]), writes the state topics and `/clock`
-//!   ([`topics`], [`clock`]) and forwards the [`model::Snapshot`]s the
-//!   diagnostics need through a bounded channel;
+//!   ([`topics`], [`crate::output::clock`]) and forwards the
+//!   [`Snapshot`](crate::output::Snapshot)s the diagnostics need through a
+//!   bounded channel;
 //! * the **main thread** runs a single-threaded smol executor with the
 //!   `ros2-client` spinner (parameter services, graph), the diagnostics task
-//!   ([`diagnostics`]), the matched-reader tracking of the state topics, the
+//!   ([`crate::output::diagnostics`]), the matched-reader tracking of the state topics, the
 //!   command subscriptions ([`commands`]) and the services ([`services`]);
 //!   requests reach the model thread through a channel and are answered by
 //!   it.
 //!
-//! Start-up refuses bad ROS arguments, names or parameters ([`params`]) with
+//! What it publishes is computed by [`crate::output`], without DDS; this
+//! module is the I/O around it.
+//!
+//! Start-up ([`ema_ros::startup`], shared with `ema_monitor`) refuses bad
+//! ROS arguments, names or parameters ([`params`]) with
 //! a message naming them and exit status 2, before any DDS entity exists.
 //! SIGINT / SIGTERM stop it in a few ms: executor tasks first, then the
 //! model thread, then publishers / subscriptions / servers, then the node,
 //! then the context (the order `ros2-client` needs). The line
 //! `ema_twin: ready as <fqn> ...` on stdout says the node is up.
 
-pub mod clock;
 pub mod commands;
-pub mod diagnostics;
-
 pub mod model;
 pub mod params;
 pub mod sched;
@@ -39,23 +41,21 @@ pub mod topics;
 
 use std::cell::RefCell;
 use std::io::Write as _;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
 
 use ema_model::Twin;
-use ema_ros::names::NameResolver;
-use ema_ros::node::{node_options, parameter_overrides, with_descriptors};
-use ema_ros::{context, RosArgs, RosError, RosNode, Shutdown};
+use ema_ros::{context, RosError, Shutdown, Startup, StartupError};
 use smol::future::FutureExt as _;
 
 use crate::config::TimeMode;
-use clock::TimeBase;
-use commands::{Commands, Input, InputStats};
-use diagnostics::Diagnostics;
-use ema_ros::log::{Level, Logger};
+use crate::output::clock::TimeBase;
+use crate::output::diagnostics::Diagnostics;
+use crate::output::inputs::{Input, InputStats};
+use crate::output::messages::Templates;
+use commands::Commands;
+use ema_ros::log::Logger;
 use model::{ModelHandle, ModelSetup};
 use services::Services;
-use topics::{Templates, Topics};
+use topics::Topics;
 
 /// The node's name before `__node` remaps.
 pub const NODE_NAME: &str = "ema_twin";
@@ -63,18 +63,16 @@ pub const NODE_NAME: &str = "ema_twin";
 /// Snapshots the model thread may queue ahead of the diagnostics task.
 pub const SNAPSHOT_QUEUE: usize = 64;
 
+/// How the node is run, for the message refusing other arguments.
+const COMMAND: &str = "`ema_twin run`";
+
 /// Why the node did not start or stopped abnormally.
 #[derive(Debug, thiserror::Error)]
 pub enum NodeError {
-    /// ROS plumbing (arguments, names, context, entities, signals).
+    /// The start-up both nodes share: ROS arguments, names, parameters,
+    /// context, entities, signals.
     #[error(transparent)]
-    Ros(#[from] RosError),
-    /// Arguments that are not ROS arguments.
-    #[error("unexpected argument `{0}`: `ema_twin run` takes ROS arguments only (`ema_twin run --ros-args -p name:=value ...`)")]
-    AppArgs(String),
-    /// A refused parameter.
-    #[error(transparent)]
-    Params(#[from] params::ParamsError),
+    Startup(#[from] StartupError),
     /// The model refused its parameters.
     #[error(transparent)]
     Model(#[from] ema_model::ParamError),
@@ -87,6 +85,18 @@ pub enum NodeError {
     /// The model thread ended abnormally.
     #[error("the model thread stopped unexpectedly")]
     ModelDied,
+}
+
+impl From<RosError> for NodeError {
+    fn from(e: RosError) -> Self {
+        NodeError::Startup(e.into())
+    }
+}
+
+impl From<params::ParamsError> for NodeError {
+    fn from(e: params::ParamsError) -> Self {
+        NodeError::Startup(e.into())
+    }
 }
 
 fn mode_name(mode: TimeMode) -> &'static str {
@@ -113,13 +123,7 @@ fn log_scheduling(logger: &Logger, outcome: &sched::Outcome) {
 
 /// `ema_twin run`; returns the process exit status (0, or 2 on error).
 pub fn main(args: &[String]) -> i32 {
-    match run(args) {
-        Ok(()) => 0,
-        Err(e) => {
-            eprintln!("ema_twin: error: {e}");
-            2
-        }
-    }
+    ema_ros::startup::exit_status(NODE_NAME, run(args))
 }
 
 /// Runs the node with `args` (the command line after `run`) until a
@@ -130,19 +134,9 @@ pub fn main(args: &[String]) -> i32 {
 /// here is the reverse of the order in which they must be dropped; one
 /// function keeps that order visible in one place.
 pub fn run(args: &[String]) -> Result<(), NodeError> {
-    let (ros_args, app_args) = RosArgs::parse(args.iter().cloned()).map_err(RosError::from)?;
-    if let Some(first) = app_args.first() {
-        return Err(NodeError::AppArgs(first.clone()));
-    }
-    let names = NameResolver::new(NODE_NAME, "/", &ros_args).map_err(RosError::from)?;
-    let logger = Logger::new(
-        names.node_name(),
-        Level::from_args(&ros_args, names.node_name()),
-    );
-    for warning in ros_args.warnings() {
-        logger.warn(&warning);
-    }
-    let nc = params::load(&parameter_overrides(&ros_args, &names)?)?;
+    let start = Startup::from_args(NODE_NAME, COMMAND, args)?;
+    let logger = start.logger.clone();
+    let nc = params::load(&start.overrides)?;
     let node_params = nc.config.node.clone();
     let mut twin = Twin::new(nc.config.model.clone())?;
     if nc.fault_at_start {
@@ -164,14 +158,12 @@ pub fn run(args: &[String]) -> Result<(), NodeError> {
 
     // DDS entities, in the order they must be dropped in reverse.
     let context = context::make_context()?;
-    let frozen = Arc::new(AtomicBool::new(false));
-    let options = with_descriptors(
-        node_options(&nc.declared).parameter_validator(params::read_only_validator(frozen.clone())),
+    let (mut ros, _) = start.read_only_node(
+        &context,
+        &nc.declared,
         params::descriptors(&nc)?,
-    );
-    let mut ros = RosNode::new(&context, names, options)?;
-    frozen.store(true, Ordering::SeqCst);
-    logger.attach_rosout(ros.node().logging_handle());
+        params::READ_ONLY_REASON,
+    )?;
     let time_preview = TimeBase::start(node_params.time_mode);
     let topics = Topics::new(&mut ros, &time_preview)?;
     let commands = Commands::new(&mut ros)?;

@@ -29,19 +29,20 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use ema_model::fault::{FaultError, HardoverKind, HardoverRequest};
-use ema_model::mon::{MonitorId, MonitorStates};
 use ema_model::params::HardoverMode;
-use ema_model::{InputError, Sample, Twin};
+use ema_model::{InputError, Twin};
 use ema_msgs::srv::{InjectFaultRequest, InjectFaultResponse};
 use ema_msgs::std_types::TriggerResponse;
 use smol::channel::{Sender, TrySendError};
 
-use super::clock::TimeBase;
-use super::diagnostics::Gate;
 use super::sched;
-use super::timing::{Pacer, Schedule, TimingStats, Wait};
+use super::timing::{Pacer, Wait};
 use super::topics::{StateTopic, StateTopics, Unwritten};
 use crate::config::TimeMode;
+use crate::output::clock::TimeBase;
+use crate::output::diagnostics::Gate;
+use crate::output::schedule::{Schedule, TimingStats};
+use crate::output::Snapshot;
 
 /// Queue of requests to the model thread.
 const REQUEST_QUEUE: usize = 64;
@@ -64,29 +65,6 @@ pub enum Request {
     InjectFault(InjectFaultRequest, Reply<InjectFaultResponse>),
     /// Back to the initial state.
     Reset(Reply<TriggerResponse>),
-}
-
-/// Everything published about one sample. Plain data (`Copy`, no heap).
-#[derive(Debug, Clone, Copy)]
-pub struct Snapshot {
-    /// Node time of the sample [ns] (see [`super::clock`]).
-    pub node_ns: i64,
-    /// The sample.
-    pub sample: Sample,
-    /// The monitors, in message order.
-    pub monitors: MonitorStates,
-    /// The monitor that confirmed first.
-    pub first: Option<MonitorId>,
-    /// Node time of the fault detection `t_FD` [ns].
-    pub fault_detected_ns: Option<i64>,
-    /// Node time at which the armed hardover acts `t_FI` [ns].
-    pub fault_ns: Option<i64>,
-    /// Extra output load now [N·m].
-    pub load_extra: f64,
-    /// How the model thread kept up.
-    pub timing: TimingStats,
-    /// Resets so far.
-    pub resets: u32,
 }
 
 /// What the model thread needs besides the twin.
@@ -386,21 +364,9 @@ impl<S: StateSink> ModelLoop<S> {
         while self.twin.k() <= k {
             self.twin.step();
         }
-        let sample = *self.twin.sample();
         self.n += 1;
         self.next_k = self.schedule.sample_of(self.n).max(k + 1);
-        let reaction = self.twin.reaction();
-        Snapshot {
-            node_ns: self.node_ns(sample.k),
-            sample,
-            monitors: *self.twin.monitors().states(),
-            first: reaction.first,
-            fault_detected_ns: reaction.k_fd.map(|k| self.node_ns(k)),
-            fault_ns: self.twin.fault().map(|f| self.node_ns(f.k_fi)),
-            load_extra: self.twin.load_extra(),
-            timing: self.stats,
-            resets: self.resets,
-        }
+        Snapshot::of(&self.twin, |k| self.node_ns(k), self.stats, self.resets)
     }
 
     fn handle(&mut self, request: Request) {

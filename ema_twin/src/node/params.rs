@@ -24,10 +24,7 @@
 //! above) and its valid range, probed from the same checks as start-up
 //! ([`descriptors`], [`ema_ros::params_describe`]).
 
-use std::sync::atomic::AtomicBool;
-use std::sync::Arc;
-
-use ema_ros::params::{flatten, to_yaml, ParameterValue, Validator};
+use ema_ros::params::{flatten, to_yaml, ParameterValue};
 use ema_ros::params_describe::{self, DocTable};
 use ema_ros::ros2_client::parameters::ParameterDescriptor;
 use serde_yaml::Value;
@@ -141,19 +138,16 @@ pub fn descriptors(cfg: &NodeConfig) -> Result<Vec<ParameterDescriptor>, ParamsE
     )?)
 }
 
-/// The parameter validator of the node: read-only once it runs
-/// (`use_sim_time` is checked by `ros2-client` itself, any bool).
-pub fn read_only_validator(frozen: Arc<AtomicBool>) -> Box<Validator> {
-    ema_ros::params::read_only_validator(
-        frozen,
-        "ema_twin does not change its physics or timing while it runs",
-    )
-}
+/// Why the node's parameters are read-only once it runs (`ros2 param set`
+/// is refused with this reason; `use_sim_time` is checked by `ros2-client`
+/// itself, any bool).
+pub const READ_ONLY_REASON: &str = "ema_twin does not change its physics or timing while it runs";
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use std::sync::atomic::Ordering;
+    use std::sync::atomic::{AtomicBool, Ordering};
+    use std::sync::Arc;
     use ParameterValue as P;
 
     fn p(name: &str, v: P) -> (String, P) {
@@ -297,7 +291,7 @@ mod tests {
     #[test]
     fn sets_are_refused_once_frozen() {
         let frozen = Arc::new(AtomicBool::new(false));
-        let v = read_only_validator(frozen.clone());
+        let v = ema_ros::params::read_only_validator(frozen.clone(), READ_ONLY_REASON);
         assert!(v("motor.r", &P::Double(2.0)).is_ok());
         frozen.store(true, Ordering::SeqCst);
         let e = v("motor.r", &P::Double(2.0)).unwrap_err();

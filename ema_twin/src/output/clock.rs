@@ -2,7 +2,7 @@
 //!
 //! *Node time* is the twin's time made continuous over resets: it starts at
 //! 0 and runs on through `ema/reset` (each reset starts the model at its own
-//! t = 0, but the node's clock does not go back; see [`super::model`]). It is
+//! t = 0, but the node's clock does not go back; see [`crate::node::model`]). It is
 //! kept in integer nanoseconds, `k Ts` exactly.
 //!
 //! * `time_mode: realtime`: no `/clock`; stamp = wall-clock time (UNIX) at

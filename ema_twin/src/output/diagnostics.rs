@@ -22,7 +22,7 @@
 //!   * `lateness_p50 / p99 / p999 [ms]` over the publishes since the last
 //!     array (`lateness_window_publishes` of them) and `lateness_p99_total
 //!     [ms]` since the start: how long after its deadline each sample went
-//!     to DDS (upper bounds within 19 %, from [`super::timing::LatenessHistogram`];
+//!     to DDS (upper bounds within 19 %, from [`super::schedule::LatenessHistogram`];
 //!     empty in `fast` mode, which has no deadlines); `late_publishes` (more
 //!     than one period late), `max_lateness [ms]`, `lag [ms]` (the last);
 //!   * `snapshots_sent`, `snapshots_dropped` and `messages_dropped`: samples
@@ -43,14 +43,16 @@
 
 use std::cell::RefCell;
 
+use ema_ros::cadence::Cadence;
+
 use ema_monitor::monitoring::{
     kv, monitor_levels, MonitorDiagnostics, MonitorLevels, ERROR, OK, WARN,
 };
 use ema_msgs::std_types::{DiagnosticArray, DiagnosticStatus, Header, Time};
 
-use super::commands::InputStats;
-use super::model::Snapshot;
-use super::timing::TimingStats;
+use super::inputs::InputStats;
+use super::schedule::TimingStats;
+use super::Snapshot;
 
 /// Least node time between two arrays sent on a change [ns] (20 ms).
 pub const HOLDOFF_NS: i64 = 20_000_000;
@@ -93,54 +95,25 @@ struct Signature {
     last_refused: [bool; 2],
 }
 
-/// Whether an array is due at node time `now_ns`: the first, then every
-/// `period_ns`, or `HOLDOFF_NS` after the last one when a change is pending.
-fn array_due(last_sent_ns: Option<i64>, now_ns: i64, period_ns: i64, pending: bool) -> bool {
-    match last_sent_ns {
-        None => true,
-        Some(t) => {
-            let since = now_ns.saturating_sub(t);
-            // A reset of the node clock cannot happen (it runs on), but be safe.
-            since < 0 || since >= period_ns || (pending && since >= HOLDOFF_NS)
-        }
-    }
-}
-
 /// The model thread's filter: which snapshots go to the main thread's
 /// [`Diagnostics`] (a superset of the ones it builds an array for).
 #[derive(Debug)]
 pub struct Gate {
-    period_ns: i64,
-    last_sent_ns: Option<i64>,
-    last: Option<ModelSignature>,
-    pending: bool,
+    cadence: Cadence<ModelSignature>,
 }
 
 impl Gate {
     /// For arrays every `period_s` [s of node time].
     pub fn new(period_s: f64) -> Gate {
         Gate {
-            period_ns: (period_s * 1e9).round() as i64,
-            last_sent_ns: None,
-            last: None,
-            pending: false,
+            cadence: Cadence::new(period_s, HOLDOFF_NS),
         }
     }
 
     /// Whether to forward `s`; `command` says a command was handled since
     /// the last call (its refusal counters may have changed). Cheap, no heap.
     pub fn forward(&mut self, s: &Snapshot, command: bool) -> bool {
-        let sig = ModelSignature::of(s);
-        if self.last != Some(sig) || command {
-            self.last = Some(sig);
-            self.pending = true;
-        }
-        let due = array_due(self.last_sent_ns, s.node_ns, self.period_ns, self.pending);
-        if due {
-            self.last_sent_ns = Some(s.node_ns);
-            self.pending = false;
-        }
-        due
+        self.cadence.pass(ModelSignature::of(s), command, s.node_ns)
     }
 }
 
@@ -149,10 +122,7 @@ impl Gate {
 pub struct Diagnostics {
     monitors: MonitorDiagnostics,
     mode: &'static str,
-    period_ns: i64,
-    last_sent_ns: Option<i64>,
-    last: Option<Signature>,
-    pending: bool,
+    cadence: Cadence<Signature>,
     last_timing: TimingStats,
 }
 
@@ -170,10 +140,7 @@ impl Diagnostics {
         Diagnostics {
             monitors: MonitorDiagnostics::new(node_name, hardware_id, ts),
             mode,
-            period_ns: (period_s * 1e9).round() as i64,
-            last_sent_ns: None,
-            last: None,
-            pending: false,
+            cadence: Cadence::new(period_s, HOLDOFF_NS),
             last_timing: TimingStats::default(),
         }
     }
@@ -189,11 +156,8 @@ impl Diagnostics {
                 inputs[1].borrow().last_refused,
             ],
         };
-        if self.last != Some(sig) {
-            self.last = Some(sig);
-            self.pending = true;
-        }
-        array_due(self.last_sent_ns, s.node_ns, self.period_ns, self.pending)
+        self.cadence.observe(sig, false);
+        self.cadence.due(s.node_ns)
     }
 
     /// The array for snapshot `s`, stamped `stamp`; `stamp_of` turns node
@@ -205,8 +169,7 @@ impl Diagnostics {
         stamp: Time,
         stamp_of: impl Fn(i64) -> Time,
     ) -> DiagnosticArray {
-        self.last_sent_ns = Some(s.node_ns);
-        self.pending = false;
+        self.cadence.sent(s.node_ns);
         let mut status = self.monitors.statuses(&s.monitors, s.first);
         status.reserve(2);
         status.push(self.inputs_status(inputs));
@@ -335,21 +298,11 @@ impl Diagnostics {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::node::commands::Input;
+    use crate::output::inputs::Input;
     use ema_model::{ModelParams, Twin};
 
     fn snapshot(twin: &Twin, node_ns: i64, timing: TimingStats) -> Snapshot {
-        Snapshot {
-            node_ns,
-            sample: *twin.sample(),
-            monitors: *twin.monitors().states(),
-            first: None,
-            fault_detected_ns: None,
-            fault_ns: None,
-            load_extra: 0.0,
-            timing,
-            resets: 0,
-        }
+        Snapshot::of(twin, |_| node_ns, timing, 0)
     }
 
     fn twin_of(array: &DiagnosticArray) -> &DiagnosticStatus {
