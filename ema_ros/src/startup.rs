@@ -39,9 +39,9 @@ pub enum StartupError {
     #[error(transparent)]
     Ros(#[from] RosError),
     /// An argument that is not a ROS argument.
-    #[error("unexpected argument `{arg}`: {command} takes ROS arguments only (`{command} --ros-args -p name:=value ...`)")]
+    #[error("unexpected argument `{arg}`: `{command}` takes ROS arguments only (`{command} --ros-args -p name:=value ...`)")]
     AppArgs {
-        /// How the node is run, e.g. `` `ema_twin run` ``.
+        /// How the node is run, e.g. `ema_twin run`.
         command: &'static str,
         /// The first argument refused.
         arg: String,
@@ -145,12 +145,12 @@ mod tests {
 
     #[test]
     fn an_application_argument_is_refused_naming_it_and_the_command() {
-        let Err(e) = Startup::from_args("n", "`n run`", &args(&["--fast"])) else {
+        let Err(e) = Startup::from_args("n", "n run", &args(&["--fast"])) else {
             panic!("accepted an application argument");
         };
         let text = e.to_string();
         assert!(matches!(e, StartupError::AppArgs { .. }), "{e:?}");
-        assert!(text.contains("`--fast`") && text.contains("`n run` takes ROS arguments only"));
+        assert!(text.contains("`--fast`") && text.contains("`n run` takes ROS arguments only (`n run --ros-args"));
     }
 
     #[test]

@@ -64,7 +64,7 @@ pub const NODE_NAME: &str = "ema_twin";
 pub const SNAPSHOT_QUEUE: usize = 64;
 
 /// How the node is run, for the message refusing other arguments.
-const COMMAND: &str = "`ema_twin run`";
+const COMMAND: &str = "ema_twin run";
 
 /// Why the node did not start or stopped abnormally.
 #[derive(Debug, thiserror::Error)]
