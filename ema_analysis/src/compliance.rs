@@ -30,6 +30,7 @@
 //! approaches between the position-loop bandwidth and the resonance) and
 //! `sqrt(ks/Jo)` (the drivetrain mode with the motor side held).
 
+use ema_model::scenarios::names::{self, MonitorName};
 use ema_model::twin::Twin;
 use ema_model::{ModelParams, ParamError};
 use nalgebra::{Matrix3, Vector3};
@@ -62,6 +63,7 @@ pub enum ComplianceError {
 
 /// Settings of the sine dwell.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct ComplianceConfig {
     /// Lowest frequency [Hz].
     pub f_min: f64,
@@ -181,6 +183,7 @@ fn log_space(a: f64, b: f64, n: usize) -> Vec<f64> {
 
 /// One frequency of the compliance.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct BodePoint {
     /// Frequency [Hz].
     pub f: f64,
@@ -198,6 +201,7 @@ pub struct BodePoint {
 
 /// One compliance curve (SES on or off).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct ComplianceCurve {
     /// SES enabled.
     pub ses: bool,
@@ -212,7 +216,9 @@ pub struct ComplianceCurve {
 }
 
 /// A Table 2 hold (static + harmonics + random part), SES on or off.
+/// Read back from JSON, the time histories are empty (not serialised).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct LoadRejection {
     /// SES enabled.
     pub ses: bool,
@@ -223,7 +229,8 @@ pub struct LoadRejection {
     /// Largest |θo − θcmd| [rad].
     pub max_error: f64,
     /// Monitors confirmed during the hold.
-    pub confirmed: Vec<String>,
+    #[serde(deserialize_with = "names::monitor_list")]
+    pub confirmed: Vec<MonitorName>,
     /// Sample times [s] (not serialised).
     #[serde(skip)]
     pub t: Vec<f64>,
@@ -235,8 +242,10 @@ pub struct LoadRejection {
     pub iq: Vec<f64>,
 }
 
-/// The whole analysis.
+/// The whole analysis (`ema_twin compliance --json`; the report reads it
+/// back whole).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct ComplianceResult {
     /// The settings.
     pub config: ComplianceConfig,
@@ -344,12 +353,7 @@ pub fn load_rejection(p: &ModelParams, t_end: f64) -> Result<LoadRejection, Comp
         t_end: n as f64 * twin.params().sim.ts,
         rms_error: (sum2 / n.max(1) as f64).sqrt(),
         max_error: max,
-        confirmed: twin
-            .monitors()
-            .confirmed_names()
-            .into_iter()
-            .map(str::to_string)
-            .collect(),
+        confirmed: twin.monitors().confirmed_names(),
         t,
         error,
         iq,

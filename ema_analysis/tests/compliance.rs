@@ -8,7 +8,7 @@
 //! `Jm s² θm = kt iq − Ts/τg − dvfm s θm`, `Jo s² θo = Ts − dvfo s θo + Text`,
 //! `Ts = (ks + ds s)(θm/τg − θo)`.
 
-use ema_analysis::compliance::{dwell, run_compliance, ComplianceConfig};
+use ema_analysis::compliance::{dwell, run_compliance, ComplianceConfig, ComplianceResult};
 use ema_model::params::SesDeltaUnits;
 use ema_model::ModelParams;
 use nalgebra::{Complex, Matrix3, Vector3};
@@ -221,6 +221,16 @@ fn resonance_is_the_drivetrain_mode() {
         );
         assert!(l.rms_error > 0.0 && l.max_error < p.monitors.position_threshold);
     }
+    // The JSON reads back to the same result, without the time histories.
+    let mut want = r.clone();
+    for l in &mut want.rejection {
+        (l.t, l.error, l.iq) = Default::default();
+    }
+    let js = serde_json::to_value(&r).unwrap();
+    assert_eq!(
+        serde_json::from_value::<ComplianceResult>(js).unwrap(),
+        want
+    );
 }
 
 #[test]

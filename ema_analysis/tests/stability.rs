@@ -5,7 +5,7 @@
 
 use ema_analysis::identify::rig::{Drive, Rig, RigSetup};
 use ema_analysis::stability::{
-    analyse, current_loop, hold, ses_figures, ses_response, speed_loop, Friction,
+    analyse, current_loop, hold, ses_figures, ses_response, speed_loop, Friction, StabilityReport,
 };
 use ema_model::params::{SensorProfile, SesDeltaUnits};
 use ema_model::ModelParams;
@@ -213,4 +213,11 @@ fn hold_points_and_report() {
     let pt = &js["points"][0];
     assert_eq!(pt["case"], "speed_loop");
     assert!(pt["poles"][0].as_array().unwrap().len() == 2);
+    // The JSON reads back to the same report; an unknown name is refused.
+    let back: StabilityReport = serde_json::from_value(js.clone()).unwrap();
+    assert_eq!(back, r);
+    let mut bad = js.clone();
+    bad["points"][0]["margins"][0]["loop"] = "no_such_loop".into();
+    let e = serde_json::from_value::<StabilityReport>(bad).unwrap_err();
+    assert!(e.to_string().contains("unknown loop `no_such_loop`"), "{e}");
 }

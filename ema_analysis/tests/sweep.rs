@@ -1,7 +1,7 @@
 //! Sweeps of the failure transient: the known behaviours of docs/model.md
 //! §7–§8 and the refusal of bad input.
 
-use ema_analysis::sweep::{run_sweep, split_values, SweepError};
+use ema_analysis::sweep::{run_sweep, split_values, SweepError, SweepResult};
 use ema_model::scenarios::{no_progress, run_transient};
 use ema_model::ModelParams;
 
@@ -28,6 +28,31 @@ fn rows_are_the_transient_figures() {
     assert_eq!(rows[0].t_fd, r.t_fd);
     assert_eq!(rows[0].peak_omega_m, r.peak_omega_m);
     assert_eq!(rows[1].x, Some(15.0));
+}
+
+/// `sweep --json` reads back to the same result; an unknown monitor name
+/// or an extra field is refused.
+#[test]
+fn the_json_reads_back_to_the_same_result() {
+    let p = ModelParams::default();
+    let r = run_sweep(&p, "rd", &values("5,15"), false, &|_, _| {})
+        .unwrap()
+        .result;
+    let js = serde_json::to_value(&r).unwrap();
+    assert_eq!(
+        serde_json::from_value::<SweepResult>(js.clone()).unwrap(),
+        r
+    );
+    let mut bad = js.clone();
+    bad["rows"][0]["first_monitor"] = "no_such_monitor".into();
+    let e = serde_json::from_value::<SweepResult>(bad).unwrap_err();
+    assert!(
+        e.to_string().contains("unknown monitor `no_such_monitor`"),
+        "{e}"
+    );
+    let mut extra = js;
+    extra["rows"][1]["surprise"] = 1.into();
+    assert!(serde_json::from_value::<SweepResult>(extra).is_err());
 }
 
 /// Without the damper the back-driven runaway after t_FD is free: larger
@@ -92,7 +117,7 @@ fn dotted_keys_work() {
     let mut p = ModelParams::default();
     p.monitors.osm_filter = ema_model::params::OsmFilter::None;
     let rows = sweep(&p, "monitors.osm_threshold", "0.0175,0.05");
-    assert_eq!(rows[0].first_monitor.as_deref(), Some("over_speed"));
+    assert_eq!(rows[0].first_monitor, Some("over_speed"));
     assert!(rows[1].t_fd.unwrap() > rows[0].t_fd.unwrap());
 }
 

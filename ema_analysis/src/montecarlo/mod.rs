@@ -108,6 +108,7 @@ pub enum McError {
 /// Settings of a campaign (part of every shard's result; merged shards
 /// must agree on all of it).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct McConfig {
     /// Number of random-hardover transients.
     pub n: u64,
@@ -155,6 +156,7 @@ impl Default for McConfig {
 /// The campaign identity: settings, base-parameter fingerprint, hazard
 /// threshold.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Campaign {
     /// Settings.
     pub config: McConfig,
@@ -167,6 +169,7 @@ pub struct Campaign {
 
 /// Shard `k` of `n` (0-based); `0/1` is the whole campaign.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct ShardSpec {
     /// Index.
     pub k: u64,
@@ -200,6 +203,7 @@ impl ShardSpec {
 
 /// One transient under one OSM variant (times [s], deviations [rad]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct TransientOutcome {
     /// Detection time, None when missed.
     pub t_fd: Option<f64>,
@@ -219,6 +223,7 @@ pub struct TransientOutcome {
 
 /// One random-hardover sample.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct TransientSample {
     /// Sample index.
     pub index: u64,
@@ -232,6 +237,7 @@ pub struct TransientSample {
 
 /// One hold under one OSM variant.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct HoldOutcome {
     /// Confirmed monitors (false alarms).
     pub confirmed: Vec<String>,
@@ -245,6 +251,7 @@ pub struct HoldOutcome {
 
 /// One nominal-hold sample.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct HoldSample {
     /// Sample index.
     pub index: u64,
@@ -252,8 +259,10 @@ pub struct HoldSample {
     pub outcomes: Vec<HoldOutcome>,
 }
 
-/// The result of a campaign or of one shard.
+/// The result of a campaign or of one shard (`ema_twin montecarlo --json`;
+/// `montecarlo-merge` and the report read it back whole).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct McResult {
     /// The campaign.
     pub campaign: Campaign,

@@ -10,6 +10,7 @@ use std::collections::BTreeMap;
 /// Order statistics of a set of values (percentiles by linear
 /// interpolation between closest ranks, `h = (n − 1) q`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Stats {
     /// Number of values.
     pub count: usize,
@@ -60,6 +61,7 @@ impl Stats {
 
 /// Counts in equal bins over `[lo, hi]` (the last bin includes `hi`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Histogram {
     /// Lower edge.
     pub lo: f64,
@@ -92,6 +94,7 @@ impl Histogram {
 
 /// The figures of one OSM variant.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct VariantSummary {
     /// The OSM setting (`none`, `default` or a cut-off in Hz).
     pub osm: String,

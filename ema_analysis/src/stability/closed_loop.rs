@@ -37,6 +37,9 @@ pub enum Break {
 }
 
 impl Break {
+    /// Every break point, in the order of the `hold` case's margins.
+    pub const ALL: [Break; 4] = [Break::Position, Break::Speed, Break::Ses, Break::CurrentQ];
+
     /// Loop name used in the JSON.
     pub fn name(self) -> &'static str {
         match self {

@@ -11,7 +11,7 @@
 
 use super::closed_loop::StateSpace;
 use nalgebra::{Complex, DMatrix, DVector};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Continuous-equivalent poles `[re, im]` [rad/s] of `ss`, sorted by
 /// decreasing real part, then decreasing imaginary part.
@@ -61,11 +61,12 @@ pub fn loop_gain(ss: &StateSpace, ts: f64, f: f64) -> Complex<f64> {
 }
 
 /// Gain and phase margins of one loop.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Margins {
     /// Loop name (`position`, `speed`, `ses`, `current_q`).
-    #[serde(rename = "loop")]
-    pub loop_name: &'static str,
+    #[serde(rename = "loop", deserialize_with = "super::names::loop_name")]
+    pub loop_name: super::names::LoopName,
     /// Gain margin [dB] (None: no phase crossover below Nyquist).
     pub gain_margin_db: Option<f64>,
     /// Phase-crossover frequency [Hz].

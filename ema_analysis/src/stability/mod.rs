@@ -27,6 +27,7 @@
 
 pub mod closed_loop;
 pub mod margins;
+pub mod names;
 pub mod plant;
 
 use closed_loop::{assemble, Break, Loops};
@@ -37,7 +38,7 @@ pub use margins::Margins;
 use nalgebra::Complex;
 pub use plant::Friction;
 use plant::OperatingPoint;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 /// Speeds of the `speed_loop` points [rad/s].
@@ -59,14 +60,17 @@ pub enum StabilityError {
 }
 
 /// One linearisation.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Point {
-    /// `speed_loop` or `hold`.
-    pub case: &'static str,
+    /// `speed_loop` or `hold` ([`names::CASE_NAMES`]).
+    #[serde(deserialize_with = "names::case")]
+    pub case: names::CaseName,
     /// Operating motor speed `ω0` [rad/s].
     pub omega_m: f64,
     /// Friction treatment (`tangent` | `sliding`).
-    pub friction: &'static str,
+    #[serde(deserialize_with = "names::friction")]
+    pub friction: names::FrictionName,
     /// Continuous-equivalent poles `ln(z)/Ts` `[re, im]` [rad/s].
     pub poles: Vec<[f64; 2]>,
     /// Largest real part [1/s].
@@ -89,27 +93,30 @@ impl Point {
 }
 
 /// The closed q-current loop with the rotor locked.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct CurrentLoop {
     /// Continuous-equivalent poles [rad/s].
     pub poles: Vec<[f64; 2]>,
     /// Natural frequency of the pole pair [Hz].
     pub natural_hz: f64,
-    /// Its damping ratio.
+    /// Its damping ratio [-].
     pub damping: f64,
     /// Frequency of the figures below: the SES centre `√bSES/2π` [Hz].
     pub at_hz: f64,
-    /// `|iq/iq,ref|` there.
+    /// `|iq/iq,ref|` there [-].
     pub gain: f64,
     /// `∠ iq/iq,ref` there [deg].
     pub phase_deg: f64,
 }
 
 /// The SES section around the drivetrain mode.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct SesFigures {
     /// Units of Δ (`output_rad` | `motor_rad`).
-    pub delta_units: &'static str,
+    #[serde(deserialize_with = "names::delta_units")]
+    pub delta_units: names::UnitsName,
     /// Drivetrain mode `√(ks(θo)/Jo)/2π` at θo = 0.14 and at θo = 0 [Hz].
     pub mode_hz: [f64; 2],
     /// Centre `√bSES/2π` [Hz].
@@ -125,8 +132,10 @@ pub struct SesFigures {
     pub stiffness_at_centre: f64,
 }
 
-/// The whole analysis.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+/// The whole analysis (`ema_twin stability --json`; the report reads it
+/// back whole).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct StabilityReport {
     /// Control period [s].
     pub ts: f64,
@@ -220,7 +229,7 @@ pub fn speed_loop(p: &ModelParams, omega0: f64) -> Result<Point, StabilityError>
     let op = speed_operating_point(p, omega0);
     Ok(point(
         p,
-        "speed_loop",
+        names::CASE_NAMES[0],
         &op,
         Friction::Sliding,
         Loops::Speed,
@@ -233,11 +242,11 @@ pub fn hold(p: &ModelParams, fr: Friction) -> Result<Point, StabilityError> {
     p.validate()?;
     let op = hold_operating_point(p, HOLD_THETA_O, HOLD_LOAD);
     let breaks: &[Break] = if p.ses.enabled {
-        &[Break::Position, Break::Speed, Break::Ses, Break::CurrentQ]
+        &Break::ALL
     } else {
         &[Break::Position, Break::Speed, Break::CurrentQ]
     };
-    Ok(point(p, "hold", &op, fr, Loops::Hold, breaks))
+    Ok(point(p, names::CASE_NAMES[1], &op, fr, Loops::Hold, breaks))
 }
 
 /// Closed q-current loop `iq/iq,ref` with the rotor locked: poles, and the
@@ -306,12 +315,12 @@ pub fn ses_figures(p: &ModelParams) -> SesFigures {
     let t_cl = Complex::from_polar(cl.gain, cl.phase_deg.to_radians());
     let chain = h * t_cl;
     let mode = |th: f64| (p.k_s(th) / p.drivetrain.j_o).sqrt() / two_pi;
-    let (units, scale) = match p.ses.delta_units {
-        SesDeltaUnits::OutputRad => ("output_rad", 1.0),
-        SesDeltaUnits::MotorRad => ("motor_rad", tau),
+    let scale = match p.ses.delta_units {
+        SesDeltaUnits::OutputRad => 1.0,
+        SesDeltaUnits::MotorRad => tau,
     };
     SesFigures {
-        delta_units: units,
+        delta_units: names::delta_units_name(p.ses.delta_units),
         mode_hz: [mode(HOLD_THETA_O), mode(0.0)],
         centre_hz: centre,
         gain_at_centre: h.norm(),
@@ -328,7 +337,7 @@ pub fn analyse(p: &ModelParams) -> Result<StabilityReport, StabilityError> {
     for &w in &SPEED_LOOP_SPEEDS {
         points.push(speed_loop(p, w)?);
     }
-    for fr in [Friction::Tangent, Friction::Sliding] {
+    for fr in Friction::ALL {
         points.push(hold(p, fr)?);
     }
     let ses = ses_figures(p);

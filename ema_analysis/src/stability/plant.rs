@@ -39,6 +39,9 @@ pub enum Friction {
 }
 
 impl Friction {
+    /// Both treatments, in the order of the `hold` points.
+    pub const ALL: [Friction; 2] = [Friction::Tangent, Friction::Sliding];
+
     /// Name used in the JSON (`tangent` | `sliding`).
     pub fn name(self) -> &'static str {
         match self {

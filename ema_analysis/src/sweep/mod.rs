@@ -9,6 +9,7 @@
 
 pub mod keys;
 
+use ema_model::scenarios::names::{self, MonitorName};
 use ema_model::scenarios::{no_progress, run_transient, TransientResult};
 use ema_model::{ModelParams, ParamError};
 use rayon::prelude::*;
@@ -42,6 +43,7 @@ pub const MAX_VALUES: usize = 1000;
 /// keys; times [s] from `t_FI = 0`, deviations [rad], speed [rad/s],
 /// currents [A]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct SweepRow {
     /// The value as given.
     pub value: String,
@@ -52,7 +54,8 @@ pub struct SweepRow {
     /// Brake engagement `t_FC`.
     pub t_fc: Option<f64>,
     /// First confirmed monitor.
-    pub first_monitor: Option<String>,
+    #[serde(deserialize_with = "names::monitor_opt")]
+    pub first_monitor: Option<MonitorName>,
     /// Deviation at `t_FD`.
     pub dev_at_fd: Option<f64>,
     /// Deviation at `t_FC`.
@@ -80,7 +83,7 @@ impl SweepRow {
             x: keys::numeric(value),
             t_fd: r.t_fd,
             t_fc: r.t_fc,
-            first_monitor: r.first_monitor.map(str::to_string),
+            first_monitor: r.first_monitor,
             dev_at_fd: r.dev_at_fd,
             dev_at_fc: r.dev_at_fc,
             dev_max: r.dev_max,
@@ -94,8 +97,10 @@ impl SweepRow {
     }
 }
 
-/// A sweep's result.
+/// A sweep's result (`ema_twin sweep --json`; the report reads it back
+/// whole).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct SweepResult {
     /// The parameter as given.
     pub param: String,

@@ -88,7 +88,7 @@ fn print_table(r: &SweepRun) {
             row.value,
             fmt_opt(row.t_fd, 1e3, ""),
             fmt_opt(row.t_fc, 1e3, ""),
-            row.first_monitor.as_deref().unwrap_or("none"),
+            row.first_monitor.unwrap_or("none"),
             fmt_opt(row.dev_at_fd, 1e3, ""),
             fmt_opt(row.dev_at_fc, 1e3, ""),
             row.dev_max * 1e3,
