@@ -7,7 +7,7 @@
 use ema_analysis::identify::{
     bemf, brake, cogging::Harmonic, electrical, friction::Friction, identify, identify_seeds,
     inertia, output, output_friction, run_campaign, series::Series, spread, table, DeltaZero,
-    Design, PARAMETER_NAMES,
+    Design, IdentifyResult, SeedsResult, PARAMETER_NAMES,
 };
 use ema_model::params::{ModelParams, SensorProfile};
 
@@ -55,6 +55,34 @@ fn ideal_sensors_recover_table3_within_2_percent() {
     // The cogging harmonics found are exactly the configured ones (M = 3, nhd = 10, 20, 24).
     let idx: Vec<u32> = id.cogging.iter().map(|h| h.index).collect();
     assert_eq!(idx, p.motor.cogging_indices, "{:?}", id.cogging);
+    json_reads_back(IdentifyResult::new(
+        rows,
+        &id,
+        "ideal",
+        "virtual tests",
+        &series,
+        vec![],
+    ));
+}
+
+/// `identify --json` reads back to the same result; a `null` relative
+/// error (a parameter whose true value is 0) reads as NaN; an unknown
+/// parameter name is refused.
+fn json_reads_back(r: IdentifyResult) {
+    let js = serde_json::to_value(&r).unwrap();
+    assert_eq!(js["runs"][0]["run"], r.runs[0].run.as_str());
+    assert_eq!(
+        serde_json::from_value::<IdentifyResult>(js.clone()).unwrap(),
+        r
+    );
+    let mut inf = js.clone();
+    inf["parameters"][0]["rel_error"] = serde_json::Value::Null;
+    let back = serde_json::from_value::<IdentifyResult>(inf).unwrap();
+    assert!(back.parameters[0].rel_error.is_nan());
+    let mut bad = js;
+    bad["parameters"][1]["name"] = "R_s".into();
+    let e = serde_json::from_value::<IdentifyResult>(bad).unwrap_err();
+    assert!(e.to_string().contains("unknown parameter `R_s`"), "{e}");
 }
 
 /// Quantisation alone (the twin's default sensors): the target,
@@ -163,6 +191,11 @@ fn table1_sensors_recover_j_o_on_seeds_1_to_5() {
     let p = params(SensorProfile::Table1);
     let again = identify_seeds(&p, &[2], &|_| {}).unwrap();
     assert_eq!(again[0], runs[1]);
+    // `identify --seeds --json` reads back to the same result.
+    let res = SeedsResult::new("table1", &[1, 2, 3, 4, 5], &runs);
+    assert_eq!(res.spread, sp);
+    let js = serde_json::to_value(&res).unwrap();
+    assert_eq!(serde_json::from_value::<SeedsResult>(js).unwrap(), res);
 }
 
 /// The Table 1 target: on every seed 1–5 at least 14 of the 16

@@ -13,8 +13,9 @@
 //!   [`output_friction`] — `Tsfo`, `ωsfo`, `dvfo` at constant speed (test 6);
 //!   [`brake`] — `kb`, `db` (test 4); [`calibration`] — phase-current
 //!   offsets from the inverter-off samples; [`lsq`] — the least-squares
-//!   solver; [`report`] — the Table 3 comparison; [`fitted`] — measured vs
-//!   fitted for plots.
+//!   solver; [`report`] — the Table 3 comparison; [`result`] — what
+//!   `ema_twin identify --json` prints; [`fitted`] — measured vs fitted
+//!   for plots.
 //!
 //! The estimators take plain time series, so recorded data (a bag of a
 //! test on real hardware) goes through the same code: [`identify`].
@@ -40,11 +41,13 @@ pub mod lsq;
 pub mod output;
 pub mod output_friction;
 pub mod report;
+pub mod result;
 pub mod rig;
 pub mod series;
 pub mod shaft;
 
 pub use report::{spread, table, ParamRow, Spread, PARAMETER_NAMES};
+pub use result::{IdentifyResult, SeedsResult};
 pub use series::Series;
 pub use shaft::{DeltaZero, Design};
 

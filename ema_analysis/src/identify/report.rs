@@ -3,10 +3,16 @@
 
 use super::{Identified, Value};
 use ema_model::params::ModelParams;
-use serde::Serialize;
+use serde::de::Error as _;
+use serde::{Deserialize, Deserializer, Serialize};
+
+/// A parameter's name (one of [`PARAMETER_NAMES`]). A named type on
+/// purpose: serde's derive would borrow a field spelled `&'static str` from
+/// its input, which JSON read at run time cannot give.
+pub type ParameterName = &'static str;
 
 /// The identified parameters, in table order (JSON names).
-pub const PARAMETER_NAMES: [&str; 16] = [
+pub const PARAMETER_NAMES: [ParameterName; 16] = [
     "L",
     "R",
     "lambda_m",
@@ -26,19 +32,38 @@ pub const PARAMETER_NAMES: [&str; 16] = [
 ];
 
 /// One row of the table.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct ParamRow {
     /// Parameter name (one of [`PARAMETER_NAMES`]).
-    pub name: &'static str,
+    #[serde(deserialize_with = "parameter_name")]
+    pub name: ParameterName,
     /// Configured value (SI).
     #[serde(rename = "true")]
     pub truth: f64,
     /// Identified value (SI); the configured value when `test` is `None`.
     pub identified: f64,
-    /// `(identified − true) / |true|`.
+    /// `(identified − true) / |true|` [-] (infinite when only the true
+    /// value is 0: `null` in the JSON, read back as NaN).
+    #[serde(deserialize_with = "f64_or_nan")]
     pub rel_error: f64,
     /// The test (1–5) that identified it; `None`: not identified (no data).
     pub test: Option<u8>,
+}
+
+/// Reads a parameter name (one of [`PARAMETER_NAMES`]).
+fn parameter_name<'de, D: Deserializer<'de>>(d: D) -> Result<ParameterName, D::Error> {
+    let name = String::deserialize(d)?;
+    PARAMETER_NAMES
+        .into_iter()
+        .find(|n| *n == name)
+        .ok_or_else(|| D::Error::custom(format!("unknown parameter `{name}`")))
+}
+
+/// Reads an f64 that JSON may hold as `null` (serde_json writes a
+/// non-finite f64 so): `null` is NaN.
+pub(crate) fn f64_or_nan<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
 }
 
 /// Unit of a parameter (for printing).
@@ -114,10 +139,13 @@ fn rel(v: f64, t: f64) -> f64 {
 }
 
 /// The spread of one parameter over several identifications (seeds).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+/// Relative errors [-] as in [`ParamRow::rel_error`] (`null`: not finite).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Spread {
     /// Parameter name (one of [`PARAMETER_NAMES`]).
-    pub name: &'static str,
+    #[serde(deserialize_with = "parameter_name")]
+    pub name: ParameterName,
     /// Configured value (SI).
     #[serde(rename = "true")]
     pub truth: f64,
@@ -126,10 +154,13 @@ pub struct Spread {
     /// Standard deviation of the identified values over the seeds (SI, `n − 1`).
     pub std: f64,
     /// Smallest relative error.
+    #[serde(deserialize_with = "f64_or_nan")]
     pub min_rel_error: f64,
     /// Largest relative error.
+    #[serde(deserialize_with = "f64_or_nan")]
     pub max_rel_error: f64,
     /// Largest `|relative error|`.
+    #[serde(deserialize_with = "f64_or_nan")]
     pub max_abs_rel_error: f64,
     /// How many of the identifications are within [`SPREAD_BAND`].
     pub within_band: usize,

@@ -13,6 +13,7 @@
 
 use ema_model::params::ModelParams;
 use ema_model::plant::drivetrain;
+use serde::{Deserialize, Serialize};
 
 /// The known (design / FEM / datasheet) constants the estimators use.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -91,7 +92,9 @@ impl Design {
 /// two encoders' zero errors and the output encoder's nonlinearity over
 /// the test's stroke leave in it, `δ0(θo) = offset + slope · θo`. The
 /// true deformation is `δ − δ0(θo)`; both terms are 0 with ideal sensors.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+/// In `identify --json` as `{"offset", "slope"}`.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct DeltaZero {
     /// `δ0` at `θo = 0` [rad].
     pub offset: f64,

@@ -6,7 +6,9 @@
 //!
 //! Output: a table of configured ("true"), identified and relative error
 //! per parameter, or with `--json` one object
-//! `{"parameters": [{"name", "true", "identified", "rel_error", "test"}, ...], ...}`.
+//! `{"parameters": [{"name", "true", "identified", "rel_error", "test"}, ...], ...}`
+//! (`ema_analysis::identify::IdentifyResult`; with `--seeds`,
+//! `SeedsResult`).
 
 #[path = "identify/bag.rs"]
 mod bag;
@@ -18,10 +20,9 @@ use crate::plots::{self, Panel, Series as PlotSeries};
 use crate::progress::Progress;
 use ema_analysis::identify::{
     fitted::fitted, identify, identify_seeds, report::unit, report::SPREAD_BAND, run_campaign,
-    spread, table, Design, Identified, ParamRow, Series,
+    table, Design, Identified, IdentifyResult, ParamRow, SeedsResult, Series,
 };
 use ema_model::params::{ModelParams, SensorProfile};
-use serde_json::json;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
@@ -114,7 +115,8 @@ pub fn run(a: &Args) -> Result<(), OfflineError> {
         None => profile_name(p.sensors.profile),
     };
     if a.common.json {
-        print_json(&to_json(&rows, &id, sensors, &source, &series));
+        let r = IdentifyResult::new(rows, &id, sensors, &source, &series, notes(&series));
+        print_json(&serde_json::to_value(&r).expect("serialisable"));
     } else {
         print_table(&rows, &id, sensors, &source);
         for n in notes(&series) {
@@ -267,28 +269,10 @@ fn run_seeds(a: &Args, p: &ModelParams, seeds: &[u64]) -> Result<(), OfflineErro
         }
     })
     .map_err(analysis_err)?;
-    let tables: Vec<Vec<ParamRow>> = runs.iter().map(|r| r.rows.clone()).collect();
-    let sp = spread(&tables);
     let sensors = profile_name(p.sensors.profile);
-    let within = |rows: &[ParamRow]| {
-        rows.iter()
-            .filter(|r| r.rel_error.abs() <= SPREAD_BAND)
-            .count()
-    };
+    let res = SeedsResult::new(sensors, seeds, &runs);
     if a.common.json {
-        print_json(&json!({
-            "sensors": sensors,
-            "source": "virtual tests",
-            "seeds": seeds,
-            "band": SPREAD_BAND,
-            "per_seed": runs.iter().map(|r| json!({
-                "seed": r.seed,
-                "parameters": r.rows,
-                "within_band": within(&r.rows),
-                "delta_zero": {"offset": r.identified.delta_zero.offset, "slope": r.identified.delta_zero.slope},
-            })).collect::<Vec<_>>(),
-            "spread": sp,
-        }));
+        print_json(&serde_json::to_value(&res).expect("serialisable"));
         return Ok(());
     }
     println!(
@@ -299,7 +283,7 @@ fn run_seeds(a: &Args, p: &ModelParams, seeds: &[u64]) -> Result<(), OfflineErro
         "  {:<10} {:>12} {:>12} {:>9} {:>9} {:>9} {:>6}  unit",
         "parameter", "true", "mean", "std", "min err", "max err", "in10%"
     );
-    for s in &sp {
+    for s in &res.spread {
         println!(
             "  {:<10} {:>12.5e} {:>12.5e} {:>8.3}% {:>+8.3}% {:>+8.3}% {:>3}/{:<2}  {}",
             s.name,
@@ -314,9 +298,9 @@ fn run_seeds(a: &Args, p: &ModelParams, seeds: &[u64]) -> Result<(), OfflineErro
         );
     }
     println!("  (std in % of the true value; in10%: seeds within ±10 %)");
-    for r in &runs {
+    for r in &res.per_seed {
         let off: Vec<String> = r
-            .rows
+            .parameters
             .iter()
             .filter(|x| x.rel_error.abs() > SPREAD_BAND)
             .map(|x| format!("{} {:+.1}%", x.name, 100.0 * x.rel_error))
@@ -324,8 +308,8 @@ fn run_seeds(a: &Args, p: &ModelParams, seeds: &[u64]) -> Result<(), OfflineErro
         println!(
             "  seed {:<4} {:>2}/{} within ±10 %{}{}",
             r.seed,
-            within(&r.rows),
-            r.rows.len(),
+            r.within_band,
+            r.parameters.len(),
             if off.is_empty() { "" } else { "; off: " },
             off.join(", ")
         );
@@ -338,26 +322,6 @@ fn analysis_err(e: ema_analysis::identify::IdentifyError) -> OfflineError {
         option: "identify",
         reason: e.to_string(),
     }
-}
-
-fn to_json(
-    rows: &[ParamRow],
-    id: &Identified,
-    sensors: &str,
-    source: &str,
-    series: &[Series],
-) -> serde_json::Value {
-    json!({
-        "parameters": rows,
-        "delta_zero": {"offset": id.delta_zero.offset, "slope": id.delta_zero.slope},
-        "sensors": sensors,
-        "source": source,
-        "runs": series.iter().map(|s| json!({"test": s.test, "run": s.label, "samples": s.len(), "dt": s.dt})).collect::<Vec<_>>(),
-        "cogging": id.cogging.iter().map(|h| json!({"index": h.index, "amplitude": h.amplitude, "phase": h.phase})).collect::<Vec<_>>(),
-        "checks": id.checks.iter().map(|c| json!({"name": c.name, "value": c.value, "reference": c.reference,
-            "rel_error": (c.value - c.reference) / c.reference.abs()})).collect::<Vec<_>>(),
-        "notes": notes(series),
-    })
 }
 
 /// What the data lacks that the user should know: test 6 is optional
