@@ -7,6 +7,11 @@
 //! the report: its section says so, with the command and its error, the
 //! rest is written, and the command then exits with status 2 naming the
 //! incomplete sections (so CI notices a missing section).
+//!
+//! Every section reads its runs into the result structs the commands
+//! serialise ([`Run::typed`]) and formats their fields: a field renamed,
+//! missing or of another type makes that part of the section MISSING,
+//! naming the field, instead of a quiet "—".
 
 mod sections;
 
@@ -181,40 +186,6 @@ fn last_lines(s: &str) -> String {
     lines[lines.len().saturating_sub(3)..].join(" / ")
 }
 
-/// Formats `v[key] * scale` with `dec` decimals, `—` when null/missing.
-pub fn num(v: &Value, key: &str, scale: f64, dec: usize) -> String {
-    sections::prose::fmt(v.get(key).and_then(Value::as_f64), scale, dec)
-}
-
-/// A string field, `—` when null/missing; lists joined with ", ".
-pub fn text(v: &Value, key: &str) -> String {
-    match v.get(key) {
-        Some(Value::String(s)) => s.clone(),
-        Some(Value::Array(a)) => names(&a.iter().filter_map(Value::as_str).collect::<Vec<_>>()),
-        _ => "—".into(),
-    }
-}
-
-/// A `{name: count}` object as "name count, …", largest count first
-/// (ties by name), `—` when missing.
-pub fn counts(v: &Value, key: &str) -> String {
-    let Some(Value::Object(m)) = v.get(key) else {
-        return "—".into();
-    };
-    let mut c: Vec<(&str, u64)> = m
-        .iter()
-        .filter_map(|(k, n)| n.as_u64().map(|n| (k.as_str(), n)))
-        .collect();
-    c.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(b.0)));
-    if c.is_empty() {
-        return "none".into();
-    }
-    c.iter()
-        .map(|(k, n)| format!("{k} {n}"))
-        .collect::<Vec<_>>()
-        .join(", ")
-}
-
 /// Runs `report`.
 pub fn run(a: &Args) -> Result<(), OfflineError> {
     if a.common.json {
@@ -289,4 +260,74 @@ fn write_file(path: &Path, text: &str) -> Result<(), OfflineError> {
         path: path.display().to_string(),
         source: e,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use ema_analysis::stability::{analyse, StabilityReport};
+    use ema_model::ModelParams;
+
+    fn run_of(v: Value) -> Run {
+        Run {
+            shown: "ema_twin stability".into(),
+            out: Ok(v),
+            stdout: String::new(),
+            stderr: String::new(),
+            wall: 0.0,
+        }
+    }
+
+    fn ctx() -> Ctx {
+        Ctx {
+            exe: PathBuf::new(),
+            common: Vec::new(),
+            fig_dir: PathBuf::new(),
+            md: String::new(),
+            failed: Vec::new(),
+            quick: true,
+            mc_n: 1,
+            facts: Default::default(),
+            progress: Progress::new("report"),
+            done: 0,
+            total: 1,
+        }
+    }
+
+    /// The section's MISSING note for a run whose JSON lost `field` of
+    /// `ses` (removed, or renamed to `renamed`).
+    fn missing_note(js: &Value, field: &str, renamed: Option<&str>) -> String {
+        let mut v = js.clone();
+        let ses = v["ses"].as_object_mut().expect("ses is an object");
+        let x = ses.remove(field).expect("the field is there");
+        if let Some(n) = renamed {
+            ses.insert(n.into(), x);
+        }
+        let mut r = run_of(v);
+        assert!(r.typed::<StabilityReport>().is_none());
+        let mut c = ctx();
+        c.fail("compliance", &r);
+        assert_eq!(c.failed, ["compliance"]);
+        c.md
+    }
+
+    #[test]
+    fn a_renamed_or_missing_field_fails_the_run_naming_it() {
+        let r = analyse(&ModelParams::default()).unwrap();
+        let js = serde_json::to_value(&r).unwrap();
+        assert_eq!(run_of(js.clone()).typed::<StabilityReport>(), Some(r));
+        let md = missing_note(&js, "centre_hz", Some("center_hz"));
+        assert!(
+            md.contains("**MISSING")
+                && md.contains("`ema_twin stability` failed")
+                && md.contains("StabilityReport")
+                && md.contains("unknown field `center_hz`"),
+            "{md}"
+        );
+        let md = missing_note(&js, "centre_hz", None);
+        assert!(
+            md.contains("**MISSING") && md.contains("missing field `centre_hz`"),
+            "{md}"
+        );
+    }
 }

@@ -1,8 +1,10 @@
 //! The sections of `docs/report.md`: each runs its commands through
 //! [`Ctx::run`] and writes the tables, the figures and the assumptions the
-//! results depend on. This file: header, the model-core sections
-//! (transients, holds, convergence) and the footer; [`studies`] and
-//! [`campaign`] hold the others.
+//! results depend on. Every run is read into the result struct its command
+//! prints ([`Run::typed`]), so a renamed or missing field fails the
+//! section (MISSING) instead of printing "—". This file: header, the
+//! model-core sections (transients, holds, convergence) and the footer;
+//! [`studies`], [`campaign`] and [`tradeoff`] hold the others.
 
 pub mod campaign;
 pub mod prose;
@@ -14,8 +16,9 @@ pub use studies::{compliance, identify, sweeps};
 pub use tradeoff::tradeoff;
 
 use super::{names, Args, Ctx, Run};
+use ema_analysis::sweep::SweepResult;
 use ema_model::scenarios::{ConvergeResult, HoldResult, TransientResult};
-use prose::{fmt, parse, HoldFig, TransientFig};
+use prose::fmt;
 use std::fmt::Write as _;
 
 /// Number of subprocesses (for the progress bar).
@@ -58,10 +61,10 @@ pub fn header(ctx: &mut Ctx, a: &Args) {
 const TRANSIENT_HEAD: &str = "| options | t_FD [ms] | first monitor | dev@t_FD [mrad] | dev@t_FC [mrad] | dev max [mrad] | peak ωm [rad/s] | peak iq [A] | peak id [A] | peak \\|i\\| [A] | figure |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
 
 /// The §1 figures and the assumptions they hinge on, from the rows above.
-fn transient_prose(figs: &[(&str, TransientFig)]) -> String {
+fn transient_prose(figs: &[(&str, TransientResult)]) -> String {
     let get = |name: &str| figs.iter().find(|(n, _)| *n == name).map(|(_, f)| f);
-    let summary = |name| get(name).map_or_else(|| "—".into(), TransientFig::summary);
-    let peak_i = |name| prose::fmt(get(name).and_then(|f| f.peak_i), 1.0, 2);
+    let summary = |name| get(name).map_or_else(|| "—".into(), prose::transient_summary);
+    let peak_i = |name| prose::fmt(get(name).map(|f| f.peak_i), 1.0, 2);
     format!(
         "\n![default transient](report/transient_default.png)\n\n\
          ![literal OSM transient](report/transient_literal.png)\n\n\
@@ -131,7 +134,7 @@ fn transients(ctx: &mut Ctx) {
     ];
     let mut table = String::from(TRANSIENT_HEAD);
     let mut fails = Vec::new();
-    let mut figs: Vec<(&str, TransientFig)> = Vec::new();
+    let mut figs: Vec<(&str, TransientResult)> = Vec::new();
     for (name, opts) in cases {
         let (path, link) = ctx.fig(&format!("{name}.png"));
         let mut args = vec!["transient"];
@@ -145,9 +148,6 @@ fn transients(ctx: &mut Ctx) {
         };
         match r.typed::<TransientResult>() {
             Some(t) => {
-                if let Some(f) = r.out.as_ref().ok().and_then(parse::<TransientFig>) {
-                    figs.push((name, f));
-                }
                 let _ = writeln!(
                     table,
                     "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | [png]({link}) |",
@@ -162,6 +162,7 @@ fn transients(ctx: &mut Ctx) {
                     fmt(Some(t.peak_id), 1.0, 2),
                     fmt(Some(t.peak_i), 1.0, 2),
                 );
+                figs.push((name, t));
             }
             None => fails.push(r),
         }
@@ -211,16 +212,11 @@ fn holds(ctx: &mut Ctx) {
         "| command | iq mean [A] | Tstatic/(τg kt) [A] | max \\|θo − θcmd\\| [mrad] | max OSM value [rad/s] | confirmed | first at [s] |\n|---|---|---|---|---|---|---|\n",
     );
     let mut fails = Vec::new();
-    let mut table2: Vec<(bool, HoldFig)> = Vec::new();
+    let mut table2: Vec<(bool, HoldResult)> = Vec::new();
     for args in holds {
         let mut r = ctx.run(args);
         match r.typed::<HoldResult>() {
             Some(h) => {
-                if args[1..3] == ["--loads", "table2"] {
-                    if let Some(f) = r.out.as_ref().ok().and_then(parse::<HoldFig>) {
-                        table2.push((args.contains(&"monitors.osm_filter=none"), f));
-                    }
-                }
                 let _ = writeln!(
                     t,
                     "| `{}` | {} | {} | {} | {} | {} | {} |",
@@ -232,6 +228,9 @@ fn holds(ctx: &mut Ctx) {
                     names(&h.confirmed),
                     fmt(h.t_fd, 1.0, 4),
                 );
+                if args[1..3] == ["--loads", "table2"] {
+                    table2.push((args.contains(&"monitors.osm_filter=none"), h));
+                }
             }
             None => fails.push(r),
         }
@@ -244,7 +243,7 @@ fn holds(ctx: &mut Ctx) {
         table2
             .iter()
             .find(|(l, _)| *l == literal)
-            .map_or_else(|| "—".into(), |(_, f)| f.summary())
+            .map_or_else(|| "—".into(), |(_, h)| prose::hold_summary(h))
     };
     let _ = write!(
         ctx.md,
@@ -320,8 +319,8 @@ pub fn footer(ctx: &mut Ctx, wall: f64) {
 }
 
 /// "`t_FD` from 26.50 ms (`none`) to 64.80 ms (`0.5`) over §6.2's settings".
-fn osm_span(sweep: Option<&prose::SweepFig>) -> String {
-    match sweep.and_then(prose::SweepFig::t_fd_span) {
+fn osm_span(sweep: Option<&SweepResult>) -> String {
+    match sweep.and_then(prose::t_fd_span) {
         Some(((lo, vlo), (hi, vhi))) => format!(
             "`t_FD` from {:.2} ms (`{vlo}`) to {:.2} ms (`{vhi}`), a factor of {:.2}, over §6.2's settings",
             lo * 1e3,

@@ -1,9 +1,38 @@
 //! Report section: the Monte Carlo campaign and the CLI-level shard check.
 
 use super::cmd_block;
-use crate::analysis::report::{counts, num, text, Ctx};
-use serde_json::Value;
+use super::prose::{counts, fmt};
+use crate::analysis::report::{Ctx, Run};
+use ema_analysis::montecarlo::{McResult, Stats, VariantSummary};
 use std::fmt::Write as _;
+
+/// A statistic `q` of `s` [s or rad] in ms or mrad, one decimal; `—`
+/// without values.
+fn st(s: Option<&Stats>, q: fn(&Stats) -> f64) -> String {
+    fmt(s.map(q), 1e3, 1)
+}
+
+/// The §7 table's row of one variant.
+fn summary_row(s: &VariantSummary) -> String {
+    format!(
+        "| {} | {} | {} | {} | {} | {} / {} / {} / {} | {} / {} / {} | {} / {} | {} |",
+        s.osm,
+        s.detected,
+        s.missed,
+        s.missed_hazardous,
+        counts(&s.first_monitor),
+        st(s.t_fd.as_ref(), |x| x.p05),
+        st(s.t_fd.as_ref(), |x| x.p50),
+        st(s.t_fd.as_ref(), |x| x.p95),
+        st(s.t_fd.as_ref(), |x| x.max),
+        st(s.dev_max.as_ref(), |x| x.p50),
+        st(s.dev_max.as_ref(), |x| x.p95),
+        st(s.dev_max.as_ref(), |x| x.max),
+        s.false_alarms,
+        s.holds,
+        counts(&s.false_alarm_monitors),
+    )
+}
 
 /// The Monte Carlo campaign and the shard check.
 pub fn montecarlo(ctx: &mut Ctx) {
@@ -11,7 +40,7 @@ pub fn montecarlo(ctx: &mut Ctx) {
     let n = ctx.mc_n.to_string();
     let (holds, hold_time) = if ctx.quick { ("6", "5") } else { ("20", "10") };
     let (path, link) = ctx.fig("montecarlo.png");
-    let r = ctx.run(&[
+    let mut r = ctx.run(&[
         "montecarlo",
         &n,
         "--seed",
@@ -24,120 +53,11 @@ pub fn montecarlo(ctx: &mut Ctx) {
         &path,
     ]);
     cmd_block(ctx, &r);
-    match &r.out {
-        Ok(v) => {
-            let cfg = v
-                .pointer("/campaign/config")
-                .cloned()
-                .unwrap_or(Value::Null);
-            let hz = v
-                .pointer("/campaign/hazard_threshold")
-                .and_then(Value::as_f64)
-                .unwrap_or(f64::NAN);
-            let mut t = format!(
-                "{} random hardovers (`vq`, `vd` uniform in ±28 V at `t_FI = 0`), random harmonic \
-                 phases, the random load part, Table 1 sensor-error draws and every Table 3 \
-                 parameter perturbed uniformly within ±{} %, run to {} s; {} nominal holds of {} s \
-                 under the full Table 2 loads with the same kinds of draws. Each sample runs with \
-                 both OSM variants (paired).\n\n\
-                 | OSM | detected | missed | missed with dev max > {:.0} mrad | first monitor | t_FD p5 / p50 / p95 / max [ms] | dev max p50 / p95 / max [mrad] | false alarms / holds | false-alarm monitors |\n|---|---|---|---|---|---|---|---|---|\n",
-                num(&cfg, "n", 1.0, 0),
-                num(&cfg, "perturb_pct", 1.0, 1),
-                num(&cfg, "t_end", 1.0, 2),
-                num(&cfg, "holds", 1.0, 0),
-                num(&cfg, "hold_time", 1.0, 1),
-                hz * 1e3
-            );
-            for s in v
-                .get("summary")
-                .and_then(Value::as_array)
-                .cloned()
-                .unwrap_or_default()
-            {
-                let st = |k: &str, q: &str, sc: f64| {
-                    s.get(k).map(|x| num(x, q, sc, 1)).unwrap_or("—".into())
-                };
-                let _ = writeln!(
-                    t,
-                    "| {} | {} | {} | {} | {} | {} / {} / {} / {} | {} / {} / {} | {} / {} | {} |",
-                    text(&s, "osm"),
-                    num(&s, "detected", 1.0, 0),
-                    num(&s, "missed", 1.0, 0),
-                    num(&s, "missed_hazardous", 1.0, 0),
-                    counts(&s, "first_monitor"),
-                    st("t_fd", "p05", 1e3),
-                    st("t_fd", "p50", 1e3),
-                    st("t_fd", "p95", 1e3),
-                    st("t_fd", "max", 1e3),
-                    st("dev_max", "p50", 1e3),
-                    st("dev_max", "p95", 1e3),
-                    st("dev_max", "max", 1e3),
-                    num(&s, "false_alarms", 1.0, 0),
-                    num(&s, "holds", 1.0, 0),
-                    counts(&s, "false_alarm_monitors"),
-                );
-            }
-            let bench: Vec<&str> = r
-                .stderr
-                .lines()
-                .filter(|l| l.contains("transients/s"))
-                .collect();
-            let _ = write!(
-                t,
-                "\nRun time (this machine, printed by the command on stderr): {} ({:.1} s wall for the whole command).\n\n\
-                 ![t_FD histogram]({link})\n\n![dev max histogram](report/montecarlo_dev.png)\n\n",
-                bench.first().map(|s| s.trim_start_matches("montecarlo: ")).unwrap_or("—"),
-                r.wall
-            );
-            ctx.push(&t);
-        }
-        Err(_) => ctx.fail("montecarlo", &r),
+    match r.typed::<McResult>() {
+        Some(m) => ctx.push(&campaign_text(&m, &r, &link)),
+        None => ctx.fail("montecarlo", &r),
     }
-    ctx.push("Longer observation window (are the missed detections only late?):\n\n");
-    let r = ctx.run(&[
-        "montecarlo",
-        &n,
-        "--seed",
-        "1",
-        "--holds",
-        "0",
-        "--t-end",
-        "1",
-    ]);
-    cmd_block(ctx, &r);
-    match &r.out {
-        Ok(v) => {
-            let mut t = String::from(
-                "| OSM | detected | missed | missed with dev max > threshold | first monitor | t_FD p95 / max [ms] |\n|---|---|---|---|---|---|\n",
-            );
-            for s in v
-                .get("summary")
-                .and_then(Value::as_array)
-                .cloned()
-                .unwrap_or_default()
-            {
-                let st = |q: &str| {
-                    s.get("t_fd")
-                        .map(|x| num(x, q, 1e3, 1))
-                        .unwrap_or("—".into())
-                };
-                let _ = writeln!(
-                    t,
-                    "| {} | {} | {} | {} | {} | {} / {} |",
-                    text(&s, "osm"),
-                    num(&s, "detected", 1.0, 0),
-                    num(&s, "missed", 1.0, 0),
-                    num(&s, "missed_hazardous", 1.0, 0),
-                    counts(&s, "first_monitor"),
-                    st("p95"),
-                    st("max"),
-                );
-            }
-            t.push('\n');
-            ctx.push(&t);
-        }
-        Err(_) => ctx.fail("montecarlo", &r),
-    }
+    long_window(ctx, &n);
     ctx.push(
         "**Assumptions.** Everything here depends on the monitor thresholds and counters \
          `[A15]`, the persistence rule `[A14]`, the OSM filter `[A17]`, the monitor set `[A20]`–`[A24]` \
@@ -149,6 +69,81 @@ pub fn montecarlo(ctx: &mut Ctx) {
          monitor within `t_end`\"; it matters when the deviation is large.\n\n",
     );
     shard_check(ctx);
+}
+
+/// The §7 campaign's description and table (figures of `m`); the run
+/// time from the command's stderr (`r`).
+fn campaign_text(m: &McResult, r: &Run, link: &str) -> String {
+    let cfg = &m.campaign.config;
+    let mut t = format!(
+        "{} random hardovers (`vq`, `vd` uniform in ±28 V at `t_FI = 0`), random harmonic \
+         phases, the random load part, Table 1 sensor-error draws and every Table 3 \
+         parameter perturbed uniformly within ±{} %, run to {} s; {} nominal holds of {} s \
+         under the full Table 2 loads with the same kinds of draws. Each sample runs with \
+         both OSM variants (paired).\n\n\
+         | OSM | detected | missed | missed with dev max > {:.0} mrad | first monitor | t_FD p5 / p50 / p95 / max [ms] | dev max p50 / p95 / max [mrad] | false alarms / holds | false-alarm monitors |\n|---|---|---|---|---|---|---|---|---|\n",
+        cfg.n,
+        fmt(Some(cfg.perturb_pct), 1.0, 1),
+        fmt(Some(cfg.t_end), 1.0, 2),
+        cfg.holds,
+        fmt(Some(cfg.hold_time), 1.0, 1),
+        m.campaign.hazard_threshold * 1e3
+    );
+    for s in &m.summary {
+        let _ = writeln!(t, "{}", summary_row(s));
+    }
+    let bench: Vec<&str> = r
+        .stderr
+        .lines()
+        .filter(|l| l.contains("transients/s"))
+        .collect();
+    let _ = write!(
+        t,
+        "\nRun time (this machine, printed by the command on stderr): {} ({:.1} s wall for the whole command).\n\n\
+         ![t_FD histogram]({link})\n\n![dev max histogram](report/montecarlo_dev.png)\n\n",
+        bench.first().map(|s| s.trim_start_matches("montecarlo: ")).unwrap_or("—"),
+        r.wall
+    );
+    t
+}
+
+/// The longer observation window (no holds, `t_end` = 1 s) on `n` transients.
+fn long_window(ctx: &mut Ctx, n: &str) {
+    ctx.push("Longer observation window (are the missed detections only late?):\n\n");
+    let mut r = ctx.run(&[
+        "montecarlo",
+        n,
+        "--seed",
+        "1",
+        "--holds",
+        "0",
+        "--t-end",
+        "1",
+    ]);
+    cmd_block(ctx, &r);
+    match r.typed::<McResult>() {
+        Some(m) => {
+            let mut t = String::from(
+                "| OSM | detected | missed | missed with dev max > threshold | first monitor | t_FD p95 / max [ms] |\n|---|---|---|---|---|---|\n",
+            );
+            for s in &m.summary {
+                let _ = writeln!(
+                    t,
+                    "| {} | {} | {} | {} | {} | {} / {} |",
+                    s.osm,
+                    s.detected,
+                    s.missed,
+                    s.missed_hazardous,
+                    counts(&s.first_monitor),
+                    st(s.t_fd.as_ref(), |x| x.p95),
+                    st(s.t_fd.as_ref(), |x| x.max),
+                );
+            }
+            t.push('\n');
+            ctx.push(&t);
+        }
+        None => ctx.fail("montecarlo", &r),
+    }
 }
 
 fn shard_check(ctx: &mut Ctx) {

@@ -1,59 +1,108 @@
-//! Report sections: identification, compliance and the transient sweeps.
+//! Report sections: identification, compliance and the transient sweeps,
+//! each run read into the result struct its command prints.
 
 use super::cmd_block;
-use super::prose::{self, parse, ComplianceRun, StabilityFig, SweepFig};
-use crate::analysis::report::{num, text, Ctx};
-use serde_json::Value;
+use super::prose::{self, fmt};
+use crate::analysis::report::{names, Ctx};
+use ema_analysis::compliance::ComplianceResult;
+use ema_analysis::identify::IdentifyResult;
+use ema_analysis::stability::StabilityReport;
+use ema_analysis::sweep::SweepResult;
 use std::fmt::Write as _;
+
+/// "on" or "off".
+fn on_off(on: bool) -> &'static str {
+    if on {
+        "on"
+    } else {
+        "off"
+    }
+}
+
+/// A relative error [-] as "x.xxx %", `—` when not finite (`null` in the
+/// JSON).
+fn rel_pct(x: f64) -> String {
+    if x.is_finite() {
+        format!("{:.3} %", x * 100.0)
+    } else {
+        "—".into()
+    }
+}
 
 /// Virtual identification (identify).
 pub fn identify(ctx: &mut Ctx) {
     ctx.push("## 4. Virtual identification (the paper's §2.3 tests 1–5 and test 6 of ours)\n\n");
     for sensors in ["ideal", "quantised", "table1"] {
         let (path, link) = ctx.fig(&format!("identify_{sensors}.png"));
-        let r = ctx.run(&["identify", "--sensors", sensors, "--plot", &path]);
+        let mut r = ctx.run(&["identify", "--sensors", sensors, "--plot", &path]);
         let _ = write!(ctx.md, "Sensors `{sensors}`:\n\n");
         cmd_block(ctx, &r);
-        match &r.out {
-            Ok(v) => {
-                let mut t = String::from("| parameter | true | identified | rel. error | test |\n|---|---|---|---|---|\n");
-                for p in v
-                    .get("parameters")
-                    .and_then(Value::as_array)
-                    .cloned()
-                    .unwrap_or_default()
-                {
-                    let _ = writeln!(
-                        t,
-                        "| {} | {} | {} | {} | {} |",
-                        text(&p, "name"),
-                        p.get("true")
-                            .and_then(Value::as_f64)
-                            .map(|x| format!("{x:.5e}"))
-                            .unwrap_or("—".into()),
-                        p.get("identified")
-                            .and_then(Value::as_f64)
-                            .map(|x| format!("{x:.5e}"))
-                            .unwrap_or("—".into()),
-                        p.get("rel_error")
-                            .and_then(Value::as_f64)
-                            .map(|x| format!("{:.3} %", x * 100.0))
-                            .unwrap_or("—".into()),
-                        p.get("test")
-                            .map(|x| x.as_str().map(str::to_string).unwrap_or(x.to_string()))
-                            .unwrap_or("—".into()),
-                    );
-                }
-                let _ = write!(t, "\n![identification, sensors {sensors}]({link})\n\n");
-                ctx.push(&t);
-            }
-            Err(_) => ctx.fail("identify", &r),
+        let Some(id) = r.typed::<IdentifyResult>() else {
+            ctx.fail("identify", &r);
+            continue;
+        };
+        let mut t = String::from(
+            "| parameter | true | identified | rel. error | test |\n|---|---|---|---|---|\n",
+        );
+        for p in &id.parameters {
+            let _ = writeln!(
+                t,
+                "| {} | {:.5e} | {:.5e} | {} | {} |",
+                p.name,
+                p.truth,
+                p.identified,
+                rel_pct(p.rel_error),
+                p.test.map_or_else(|| "—".into(), |n| n.to_string()),
+            );
         }
+        let _ = write!(t, "\n![identification, sensors {sensors}]({link})\n\n");
+        ctx.push(&t);
     }
     ctx.push(
         "**Assumptions.** With `table1` sensors the estimates carry the Table 1 bias and \
          nonlinearity draws `[A10]`; friction estimates depend on the saturated friction law `[A4]`.\n\n",
     );
+}
+
+/// The §5 tables of the 10 N·m run: the curves' figures and the load
+/// rejection.
+fn compliance_tables(c: &ComplianceResult, bode_l: &str, rej_l: &str) -> String {
+    let ks = c.k_s;
+    let mut t = format!(
+        "Drivetrain alone: `1/ks(θo)` = {:.4e} rad/(N·m), `sqrt(ks/Jo)/2π` = {} Hz.\n\n\
+         | SES | resonance [Hz] | peak \\|C\\| [rad/(N·m)] | peak × ks | \\|C\\| at 1 Hz [rad/(N·m)] |\n|---|---|---|---|---|\n",
+        c.drivetrain_compliance,
+        fmt(Some(c.drivetrain_mode_hz), 1.0, 1)
+    );
+    for k in &c.curves {
+        let _ = writeln!(
+            t,
+            "| {} | {} | {:.4e} | {:.2} | {:.4e} |",
+            on_off(k.ses),
+            fmt(Some(k.resonance_hz), 1.0, 2),
+            k.resonance_mag,
+            k.resonance_mag * ks,
+            k.low_freq_mag,
+        );
+    }
+    t.push_str(
+        "\n| Table 2 hold | rms θo − θcmd [mrad] | max [mrad] | confirmed |\n|---|---|---|---|\n",
+    );
+    for l in &c.rejection {
+        let _ = writeln!(
+            t,
+            "| SES {} | {} | {} | {} |",
+            on_off(l.ses),
+            fmt(Some(l.rms_error), 1e3, 4),
+            fmt(Some(l.max_error), 1e3, 4),
+            names(&l.confirmed)
+        );
+    }
+    let _ = write!(
+        t,
+        "\n![Bode plot of the compliance]({bode_l})\n\n![Table 2 load rejection]({rej_l})\n\n"
+    );
+    t
 }
 
 /// Dynamic compliance and load rejection.
@@ -66,7 +115,7 @@ pub fn compliance(ctx: &mut Ctx) {
     let pts = if ctx.quick { "24" } else { "40" };
     let (bode, bode_l) = ctx.fig("compliance_bode.png");
     let (rej, rej_l) = ctx.fig("compliance_rejection.png");
-    let r = ctx.run(&[
+    let mut r = ctx.run(&[
         "compliance",
         "--amplitude",
         "10",
@@ -78,147 +127,15 @@ pub fn compliance(ctx: &mut Ctx) {
         &rej,
     ]);
     cmd_block(ctx, &r);
-    let runs_10 = r.out.as_ref().ok().and_then(parse::<ComplianceRun>);
-    match &r.out {
-        Ok(v) => {
-            let ks = v.get("k_s").and_then(Value::as_f64).unwrap_or(f64::NAN);
-            let mut t = format!(
-                "Drivetrain alone: `1/ks(θo)` = {} rad/(N·m), `sqrt(ks/Jo)/2π` = {} Hz.\n\n\
-                 | SES | resonance [Hz] | peak \\|C\\| [rad/(N·m)] | peak × ks | \\|C\\| at 1 Hz [rad/(N·m)] |\n|---|---|---|---|---|\n",
-                v.get("drivetrain_compliance").and_then(Value::as_f64).map(|x| format!("{x:.4e}")).unwrap_or("—".into()),
-                num(v, "drivetrain_mode_hz", 1.0, 1)
-            );
-            for c in v
-                .get("curves")
-                .and_then(Value::as_array)
-                .cloned()
-                .unwrap_or_default()
-            {
-                let _ = writeln!(
-                    t,
-                    "| {} | {} | {:.4e} | {:.2} | {:.4e} |",
-                    if c.get("ses") == Some(&Value::Bool(true)) {
-                        "on"
-                    } else {
-                        "off"
-                    },
-                    num(&c, "resonance_hz", 1.0, 2),
-                    c.get("resonance_mag")
-                        .and_then(Value::as_f64)
-                        .unwrap_or(f64::NAN),
-                    c.get("resonance_mag")
-                        .and_then(Value::as_f64)
-                        .unwrap_or(f64::NAN)
-                        * ks,
-                    c.get("low_freq_mag")
-                        .and_then(Value::as_f64)
-                        .unwrap_or(f64::NAN),
-                );
-            }
-            t.push_str("\n| Table 2 hold | rms θo − θcmd [mrad] | max [mrad] | confirmed |\n|---|---|---|---|\n");
-            for l in v
-                .get("rejection")
-                .and_then(Value::as_array)
-                .cloned()
-                .unwrap_or_default()
-            {
-                let _ = writeln!(
-                    t,
-                    "| SES {} | {} | {} | {} |",
-                    if l.get("ses") == Some(&Value::Bool(true)) {
-                        "on"
-                    } else {
-                        "off"
-                    },
-                    num(&l, "rms_error", 1e3, 4),
-                    num(&l, "max_error", 1e3, 4),
-                    text(&l, "confirmed")
-                );
-            }
-            let _ = write!(t, "\n![Bode plot of the compliance]({bode_l})\n\n![Table 2 load rejection]({rej_l})\n\n");
-            ctx.push(&t);
-        }
-        Err(_) => ctx.fail("compliance", &r),
+    let runs_10 = r.typed::<ComplianceResult>();
+    match &runs_10 {
+        Some(c) => ctx.push(&compliance_tables(c, &bode_l, &rej_l)),
+        None => ctx.fail("compliance", &r),
     }
-    ctx.push("Amplitude dependence (friction and freeplay make the model nonlinear):\n\n");
-    let mut t = String::from("| command | SES | resonance [Hz] | peak × ks | \\|C\\| × ks at 1 Hz |\n|---|---|---|---|---|\n");
-    let mut fails = Vec::new();
     let (mr, mr_l) = ctx.fig("compliance_bode_motor_rad.png");
-    let runs: Vec<Vec<String>> = vec![
-        vec![
-            "compliance".into(),
-            "--amplitude".into(),
-            "2".into(),
-            "--points".into(),
-            pts.into(),
-            "--rejection-time".into(),
-            "0.2".into(),
-        ],
-        vec![
-            "compliance".into(),
-            "--amplitude".into(),
-            "40".into(),
-            "--points".into(),
-            pts.into(),
-            "--rejection-time".into(),
-            "0.2".into(),
-        ],
-        vec![
-            "compliance".into(),
-            "-p".into(),
-            "ses.delta_units=motor_rad".into(),
-            "--points".into(),
-            pts.into(),
-            "--plot".into(),
-            mr.clone(),
-            "--rejection-time".into(),
-            "0.5".into(),
-        ],
-    ];
-    let mut amp_runs: Vec<Option<ComplianceRun>> = Vec::new();
-    for args in runs {
-        let refs: Vec<&str> = args.iter().map(String::as_str).collect();
-        let r = ctx.run(&refs);
-        amp_runs.push(r.out.as_ref().ok().and_then(parse::<ComplianceRun>));
-        match &r.out {
-            Ok(v) => {
-                let ks = v.get("k_s").and_then(Value::as_f64).unwrap_or(f64::NAN);
-                for c in v
-                    .get("curves")
-                    .and_then(Value::as_array)
-                    .cloned()
-                    .unwrap_or_default()
-                {
-                    let _ = writeln!(
-                        t,
-                        "| `{}` | {} | {} | {:.2} | {:.3} |",
-                        r.shown,
-                        if c.get("ses") == Some(&Value::Bool(true)) {
-                            "on"
-                        } else {
-                            "off"
-                        },
-                        num(&c, "resonance_hz", 1.0, 2),
-                        c.get("resonance_mag")
-                            .and_then(Value::as_f64)
-                            .unwrap_or(f64::NAN)
-                            * ks,
-                        c.get("low_freq_mag")
-                            .and_then(Value::as_f64)
-                            .unwrap_or(f64::NAN)
-                            * ks,
-                    );
-                }
-            }
-            Err(_) => fails.push(r),
-        }
-    }
-    ctx.push(&t);
-    for r in &fails {
-        ctx.fail("compliance", r);
-    }
-    let r = ctx.run(&["stability"]);
-    let stab = r.out.as_ref().ok().and_then(parse::<StabilityFig>);
+    let amp_runs = amplitude_runs(ctx, pts, &mr);
+    let mut r = ctx.run(&["stability"]);
+    let stab = r.typed::<StabilityReport>();
     if stab.is_none() {
         ctx.fail("compliance", &r);
     }
@@ -234,21 +151,86 @@ pub fn compliance(ctx: &mut Ctx) {
     );
 }
 
+/// The §5 amplitude-dependence table: 2 N·m, 40 N·m and Δ in motor
+/// radians (its Bode plot to `mr`); the runs, `None` where one failed.
+fn amplitude_runs(ctx: &mut Ctx, pts: &str, mr: &str) -> Vec<Option<ComplianceResult>> {
+    ctx.push("Amplitude dependence (friction and freeplay make the model nonlinear):\n\n");
+    let mut t = String::from("| command | SES | resonance [Hz] | peak × ks | \\|C\\| × ks at 1 Hz |\n|---|---|---|---|---|\n");
+    let mut fails = Vec::new();
+    let runs: [&[&str]; 3] = [
+        &[
+            "--amplitude",
+            "2",
+            "--points",
+            pts,
+            "--rejection-time",
+            "0.2",
+        ],
+        &[
+            "--amplitude",
+            "40",
+            "--points",
+            pts,
+            "--rejection-time",
+            "0.2",
+        ],
+        &[
+            "-p",
+            "ses.delta_units=motor_rad",
+            "--points",
+            pts,
+            "--plot",
+            mr,
+            "--rejection-time",
+            "0.5",
+        ],
+    ];
+    let mut amp_runs: Vec<Option<ComplianceResult>> = Vec::new();
+    for opts in runs {
+        let mut args = vec!["compliance"];
+        args.extend_from_slice(opts);
+        let mut r = ctx.run(&args);
+        let c = r.typed::<ComplianceResult>();
+        match &c {
+            Some(c) => {
+                for k in &c.curves {
+                    let _ = writeln!(
+                        t,
+                        "| `{}` | {} | {} | {:.2} | {:.3} |",
+                        r.shown,
+                        on_off(k.ses),
+                        fmt(Some(k.resonance_hz), 1.0, 2),
+                        k.resonance_mag * c.k_s,
+                        k.low_freq_mag * c.k_s,
+                    );
+                }
+            }
+            None => fails.push(r),
+        }
+        amp_runs.push(c);
+    }
+    ctx.push(&t);
+    for r in &fails {
+        ctx.fail("compliance", r);
+    }
+    amp_runs
+}
+
 /// The SES band of model-spec.md §4.4 [Hz].
 const SES_BAND: (f64, f64) = (70.0, 90.0);
 
 /// The §5 prose: what SES does, from the 10 N·m, 40 N·m and motor-radian
 /// runs and from `stability --json` (`—` where a run is missing).
 fn ses_prose(
-    at_10: Option<&ComplianceRun>,
-    at_40: Option<&ComplianceRun>,
-    motor_rad: Option<&ComplianceRun>,
-    stab: Option<&StabilityFig>,
+    at_10: Option<&ComplianceResult>,
+    at_40: Option<&ComplianceResult>,
+    motor_rad: Option<&ComplianceResult>,
+    stab: Option<&StabilityReport>,
 ) -> String {
     let pct = |x: Option<f64>| prose::fmt(x, 100.0, 1);
     let (lo, hi) = SES_BAND;
-    let change = |r: Option<&ComplianceRun>| {
-        r.and_then(|r| r.ses_change(lo, hi))
+    let change = |r: Option<&ComplianceResult>| {
+        r.and_then(|r| prose::ses_change(r, lo, hi))
             .map_or_else(|| "—".into(), |c| c.summary())
     };
     let ks = at_10.map(|r| r.k_s);
@@ -272,8 +254,8 @@ fn ses_prose(
         prose::fmt(ses.map(|s| s.centre_hz), 1.0, 1),
         pct(ses.zip(ks).map(|(s, k)| s.stiffness_at_centre / k)),
         change(at_10),
-        pct(at_10.and_then(ComplianceRun::peak_change)),
-        pct(at_40.and_then(ComplianceRun::peak_change)),
+        pct(at_10.and_then(prose::peak_change)),
+        pct(at_40.and_then(prose::peak_change)),
         change(motor_rad),
         prose::fmt(ses.map(|s| s.phase_at_centre_deg), 1.0, 1),
         prose::fmt(cl.map(|c| c.natural_hz), 1.0, 1),
@@ -285,47 +267,42 @@ fn ses_prose(
     )
 }
 
-fn sweep_table(ctx: &mut Ctx, section: &str, args: &[&str], fig: &str) -> Option<SweepFig> {
+/// One sweep's table and figures; the result, for the footer.
+fn sweep_table(ctx: &mut Ctx, section: &str, args: &[&str], fig: &str) -> Option<SweepResult> {
     let (path, link) = ctx.fig(&format!("{fig}.png"));
     let mut a: Vec<&str> = args.to_vec();
     a.extend_from_slice(&["--plot", &path]);
-    let r = ctx.run(&a);
+    let mut r = ctx.run(&a);
     cmd_block(ctx, &r);
-    match &r.out {
-        Ok(v) => {
-            let param = text(v, "param");
-            let mut t = format!(
-                "| {param} | t_FD [ms] | first | dev@t_FD [mrad] | dev@t_FC [mrad] | dev max [mrad] | peak ωm [rad/s] | peak iq [A] | peak \\|i\\| [A] |\n|---|---|---|---|---|---|---|---|---|\n"
-            );
-            for row in v
-                .get("rows")
-                .and_then(Value::as_array)
-                .cloned()
-                .unwrap_or_default()
-            {
-                let _ = writeln!(
-                    t,
-                    "| {} | {} | {} | {} | {} | {} | {} | {} | {} |",
-                    text(&row, "value"),
-                    num(&row, "t_fd", 1e3, 2),
-                    text(&row, "first_monitor"),
-                    num(&row, "dev_at_fd", 1e3, 2),
-                    num(&row, "dev_at_fc", 1e3, 2),
-                    num(&row, "dev_max", 1e3, 2),
-                    num(&row, "peak_omega_m", 1.0, 1),
-                    num(&row, "peak_iq", 1.0, 2),
-                    num(&row, "peak_i", 1.0, 2),
-                );
-            }
-            let _ = write!(
-                t,
-                "\n![{fig} time histories]({link}) \n\n![{fig} figures](report/{fig}_figures.png)\n\n"
-            );
-            ctx.push(&t);
-        }
-        Err(_) => ctx.fail(section, &r),
+    let Some(s) = r.typed::<SweepResult>() else {
+        ctx.fail(section, &r);
+        return None;
+    };
+    let mut t = format!(
+        "| {} | t_FD [ms] | first | dev@t_FD [mrad] | dev@t_FC [mrad] | dev max [mrad] | peak ωm [rad/s] | peak iq [A] | peak \\|i\\| [A] |\n|---|---|---|---|---|---|---|---|---|\n",
+        s.param
+    );
+    for row in &s.rows {
+        let _ = writeln!(
+            t,
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            row.value,
+            fmt(row.t_fd, 1e3, 2),
+            row.first_monitor.unwrap_or("—"),
+            fmt(row.dev_at_fd, 1e3, 2),
+            fmt(row.dev_at_fc, 1e3, 2),
+            fmt(Some(row.dev_max), 1e3, 2),
+            fmt(Some(row.peak_omega_m), 1.0, 1),
+            fmt(Some(row.peak_iq), 1.0, 2),
+            fmt(Some(row.peak_i), 1.0, 2),
+        );
     }
-    r.out.as_ref().ok().and_then(parse::<SweepFig>)
+    let _ = write!(
+        t,
+        "\n![{fig} time histories]({link}) \n\n![{fig} figures](report/{fig}_figures.png)\n\n"
+    );
+    ctx.push(&t);
+    Some(s)
 }
 
 /// Parameter sweeps of the failure transient.

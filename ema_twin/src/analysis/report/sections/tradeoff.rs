@@ -4,9 +4,10 @@
 //! the monitor that confirms first), on one paired campaign.
 
 use super::cmd_block;
-use crate::analysis::report::{counts, num, text, Ctx};
+use super::prose::{counts, fmt};
+use crate::analysis::report::Ctx;
 use crate::plots::{self, Panel, Series};
-use serde_json::Value;
+use ema_analysis::montecarlo::{McResult, Stats, VariantSummary};
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -29,11 +30,9 @@ pub fn variants() -> String {
     v.join(",")
 }
 
-fn stat(s: &Value, key: &str, q: &str) -> f64 {
-    s.get(key)
-        .and_then(|x| x.get(q))
-        .and_then(Value::as_f64)
-        .unwrap_or(f64::NAN)
+/// A statistic `q` of `s` [s or rad], NaN without values (a gap in the plot).
+fn stat(s: Option<&Stats>, q: fn(&Stats) -> f64) -> f64 {
+    s.map_or(f64::NAN, q)
 }
 
 /// The trade-off table and plot.
@@ -42,7 +41,7 @@ pub fn tradeoff(ctx: &mut Ctx) {
     let n = ctx.mc_n.to_string();
     let holds = if ctx.quick { "10" } else { "40" };
     let vars = variants();
-    let r = ctx.run(&[
+    let mut r = ctx.run(&[
         "montecarlo",
         &n,
         "--seed",
@@ -55,15 +54,11 @@ pub fn tradeoff(ctx: &mut Ctx) {
         &vars,
     ]);
     cmd_block(ctx, &r);
-    let Ok(v) = &r.out else {
+    let Some(m) = r.typed::<McResult>() else {
         ctx.fail("trade-off", &r);
         return;
     };
-    let summary = v
-        .get("summary")
-        .and_then(Value::as_array)
-        .cloned()
-        .unwrap_or_default();
+    let summary = &m.summary;
     let mut t = format!(
         "Settled-hold starts (`--settle`, default 1 s), every variant on the same draws. \
          `none`: the paper's six monitors as specified; `0.3`: the six with the OSM low-passed \
@@ -73,23 +68,23 @@ pub fn tradeoff(ctx: &mut Ctx) {
          | variant | false alarms / holds | t_FD p50 / p95 [ms] | dev max p95 [mrad] | missed | hazardous misses | first monitor |\n|---|---|---|---|---|---|---|\n",
         default_v_d()
     );
-    for s in &summary {
+    for s in summary {
         let _ = writeln!(
             t,
-            "| {} | {} / {} | {:.1} / {:.1} | {:.1} | {} | {} | {} |",
-            text(s, "osm"),
-            num(s, "false_alarms", 1.0, 0),
-            num(s, "holds", 1.0, 0),
-            stat(s, "t_fd", "p50") * 1e3,
-            stat(s, "t_fd", "p95") * 1e3,
-            stat(s, "dev_max", "p95") * 1e3,
-            num(s, "missed", 1.0, 0),
-            num(s, "missed_hazardous", 1.0, 0),
-            counts(s, "first_monitor"),
+            "| {} | {} / {} | {} / {} | {} | {} | {} | {} |",
+            s.osm,
+            s.false_alarms,
+            s.holds,
+            fmt(s.t_fd.as_ref().map(|x| x.p50), 1e3, 1),
+            fmt(s.t_fd.as_ref().map(|x| x.p95), 1e3, 1),
+            fmt(s.dev_max.as_ref().map(|x| x.p95), 1e3, 1),
+            s.missed,
+            s.missed_hazardous,
+            counts(&s.first_monitor),
         );
     }
     let (path, link) = ctx.fig("monitor_tradeoff.png");
-    match knob_plot(Path::new(&path), &summary) {
+    match knob_plot(Path::new(&path), summary) {
         Ok(()) => {
             let _ = write!(t, "\n![monitor trade-off]({link})\n\n");
         }
@@ -111,12 +106,13 @@ pub fn tradeoff(ctx: &mut Ctx) {
     ctx.push(&t);
 }
 
-fn knob_plot(path: &Path, summary: &[Value]) -> Result<(), String> {
-    let mut knob: Vec<(f64, &Value)> = summary
+/// The `dcommand:V` variants and `default` against `V_d` [V]: `t_FD` [ms],
+/// dev max [mrad], false alarms and hazardous misses [count].
+fn knob_plot(path: &Path, summary: &[VariantSummary]) -> Result<(), String> {
+    let mut knob: Vec<(f64, &VariantSummary)> = summary
         .iter()
         .filter_map(|s| {
-            let osm = s.get("osm")?.as_str()?;
-            let w: f64 = match osm {
+            let w: f64 = match s.osm.as_str() {
                 "default" => default_v_d(),
                 o => o.strip_prefix("dcommand:")?.parse().ok()?,
             };
@@ -128,10 +124,8 @@ fn knob_plot(path: &Path, summary: &[Value]) -> Result<(), String> {
         return Err("no dcommand:V variant in the campaign".into());
     }
     let x: Vec<f64> = knob.iter().map(|(w, _)| *w).collect();
-    let col = |f: &dyn Fn(&Value) -> f64| knob.iter().map(|(_, s)| f(s)).collect::<Vec<_>>();
-    fn count(k: &'static str) -> impl Fn(&Value) -> f64 {
-        move |s: &Value| s.get(k).and_then(Value::as_f64).unwrap_or(f64::NAN)
-    }
+    let col =
+        |f: &dyn Fn(&VariantSummary) -> f64| knob.iter().map(|(_, s)| f(s)).collect::<Vec<_>>();
     let panels = [
         Panel {
             ylabel: "t_FD [ms]".into(),
@@ -139,13 +133,13 @@ fn knob_plot(path: &Path, summary: &[Value]) -> Result<(), String> {
                 Series {
                     label: "p50".into(),
                     x: &x,
-                    y: col(&|s| stat(s, "t_fd", "p50") * 1e3),
+                    y: col(&|s| stat(s.t_fd.as_ref(), |x| x.p50) * 1e3),
                     color: 0,
                 },
                 Series {
                     label: "p95".into(),
                     x: &x,
-                    y: col(&|s| stat(s, "t_fd", "p95") * 1e3),
+                    y: col(&|s| stat(s.t_fd.as_ref(), |x| x.p95) * 1e3),
                     color: 1,
                 },
             ],
@@ -156,7 +150,7 @@ fn knob_plot(path: &Path, summary: &[Value]) -> Result<(), String> {
             series: vec![Series {
                 label: "dev max p95".into(),
                 x: &x,
-                y: col(&|s| stat(s, "dev_max", "p95") * 1e3),
+                y: col(&|s| stat(s.dev_max.as_ref(), |x| x.p95) * 1e3),
                 color: 2,
             }],
             log_x: false,
@@ -167,13 +161,13 @@ fn knob_plot(path: &Path, summary: &[Value]) -> Result<(), String> {
                 Series {
                     label: "false alarms".into(),
                     x: &x,
-                    y: col(&count("false_alarms")),
+                    y: col(&|s| s.false_alarms as f64),
                     color: 3,
                 },
                 Series {
                     label: "hazardous misses".into(),
                     x: &x,
-                    y: col(&count("missed_hazardous")),
+                    y: col(&|s| s.missed_hazardous as f64),
                     color: 4,
                 },
             ],
