@@ -161,12 +161,13 @@ pub enum BagError {
         reason: String,
     },
     /// A `metadata.yaml` that cannot be parsed or is inconsistent.
-    #[error("{path}: bad rosbag2 metadata: {reason}")]
+    #[error("{path}: bad rosbag2 metadata: {source}")]
     Metadata {
         /// The metadata file.
         path: PathBuf,
         /// What is wrong.
-        reason: String,
+        #[source]
+        source: MetadataError,
     },
     /// A topic asked for is not in the bag.
     #[error("topic {name:?} is not in the bag (topics: {available:?})")]
@@ -195,6 +196,88 @@ pub enum BagError {
         offset: u64,
         /// What is wrong.
         reason: String,
+    },
+}
+
+/// Why a rosbag2 `metadata.yaml` text (or the `serialized_metadata` of an
+/// MCAP file) is refused. Each variant names the key concerned.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum MetadataError {
+    /// The text is not YAML.
+    #[error("not valid YAML: {0}")]
+    Yaml(String),
+    /// Neither `rosbag2_bagfile_information:` nor a bare body mapping.
+    #[error("no rosbag2_bagfile_information mapping")]
+    NoInformation,
+    /// A required key missing or not a scalar.
+    #[error("{key} is missing or not a string")]
+    NotString {
+        /// The key.
+        key: String,
+    },
+    /// A required key missing or not an unsigned integer.
+    #[error("{key} is missing or not an unsigned integer")]
+    NotUnsigned {
+        /// The key.
+        key: String,
+    },
+    /// `version` beyond `u32`.
+    #[error("version out of range")]
+    VersionRange,
+    /// A key that must hold a list holds something else.
+    #[error("{key} is not a list")]
+    NotList {
+        /// The key.
+        key: &'static str,
+    },
+    /// `relative_file_paths` missing or not a list.
+    #[error("relative_file_paths is missing or not a list")]
+    NoFilePaths,
+    /// `relative_file_paths` empty: the bag names no storage file.
+    #[error("relative_file_paths is empty")]
+    NoFiles,
+    /// An item of `relative_file_paths` that is not a string.
+    #[error("relative_file_paths holds a non-string")]
+    FilePathNotString,
+    /// An item of `topics_with_message_count` without `topic_metadata`.
+    #[error("a topic entry lacks topic_metadata")]
+    NoTopicMetadata,
+    /// A topic's `offered_qos_profiles` refused.
+    #[error("topic {topic}: {source}")]
+    Qos {
+        /// The topic.
+        topic: String,
+        /// Why.
+        #[source]
+        source: QosError,
+    },
+}
+
+/// Why an `offered_qos_profiles` text or list is refused.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum QosError {
+    /// The text is not YAML.
+    #[error("offered_qos_profiles is not YAML: {0}")]
+    Yaml(String),
+    /// Neither a list of profiles nor a text holding one.
+    #[error("offered_qos_profiles is neither a list nor a text: {0}")]
+    NotAList(String),
+    /// A profile that is not a mapping.
+    #[error("a QoS profile is not a mapping")]
+    NotMapping,
+    /// A profile without one of its keys.
+    #[error("QoS profile lacks {key:?}")]
+    Missing {
+        /// The key.
+        key: String,
+    },
+    /// A profile key with a value rosbag2 does not write.
+    #[error("QoS profile has a bad {key:?}: {value}")]
+    Bad {
+        /// The key.
+        key: String,
+        /// The value found (debug form; `None` when absent).
+        value: String,
     },
 }
 

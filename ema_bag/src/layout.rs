@@ -4,7 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::error::BagError;
+use crate::error::{BagError, MetadataError};
 use crate::metadata::BagMetadata;
 
 /// The files of a bag and its parsed `metadata.yaml`, if any.
@@ -86,7 +86,7 @@ fn from_metadata(dir: &Path, meta_path: &Path) -> Result<BagLayout, BagError> {
     if metadata.relative_file_paths.is_empty() {
         return Err(BagError::Metadata {
             path: meta_path.to_path_buf(),
-            reason: "relative_file_paths is empty".into(),
+            source: MetadataError::NoFiles,
         });
     }
     let mut files = Vec::new();

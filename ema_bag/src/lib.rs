@@ -28,7 +28,7 @@ mod repair;
 mod scan;
 mod writer;
 
-pub use error::{BagError, TruncationInfo};
+pub use error::{BagError, MetadataError, QosError, TruncationInfo};
 pub use iter::{BagMessage, Messages};
 pub use mcap_file::FileRecovery;
 pub use metadata::{BagMetadata, FileEntry, TopicEntry, EMPTY_BAG_START_NS, METADATA_VERSION};

@@ -11,7 +11,7 @@ use std::path::Path;
 
 use serde_yaml::Value;
 
-use crate::error::BagError;
+use crate::error::{BagError, MetadataError};
 use crate::qos::{qos_list_from_value, QosProfile};
 
 /// The metadata version this crate writes (rosbag2 Jazzy).
@@ -190,21 +190,26 @@ impl BagMetadata {
 
     /// Parses a `metadata.yaml` text (with the `rosbag2_bagfile_information` key) or a
     /// `serialized_metadata` body (without it).
-    pub fn parse(text: &str) -> Result<Self, String> {
-        let root: Value = serde_yaml::from_str(text).map_err(|e| format!("not valid YAML: {e}"))?;
+    pub fn parse(text: &str) -> Result<Self, MetadataError> {
+        let root: Value =
+            serde_yaml::from_str(text).map_err(|e| MetadataError::Yaml(e.to_string()))?;
         let body = root.get("rosbag2_bagfile_information").unwrap_or(&root);
         if !body.is_mapping() {
-            return Err("no rosbag2_bagfile_information mapping".into());
+            return Err(MetadataError::NoInformation);
         }
-        let version = u32::try_from(req_u64(body, "version")?)
-            .map_err(|_| "version out of range".to_string())?;
+        let version =
+            u32::try_from(req_u64(body, "version")?).map_err(|_| MetadataError::VersionRange)?;
         let topics = match body.get("topics_with_message_count") {
             None | Some(Value::Null) => Vec::new(),
             Some(Value::Sequence(items)) => items
                 .iter()
                 .map(parse_topic)
                 .collect::<Result<Vec<_>, _>>()?,
-            Some(_) => return Err("topics_with_message_count is not a list".into()),
+            Some(_) => {
+                return Err(MetadataError::NotList {
+                    key: "topics_with_message_count",
+                })
+            }
         };
         let files = match body.get("files") {
             None | Some(Value::Null) => Vec::new(),
@@ -212,7 +217,7 @@ impl BagMetadata {
                 .iter()
                 .map(parse_file)
                 .collect::<Result<Vec<_>, _>>()?,
-            Some(_) => return Err("files is not a list".into()),
+            Some(_) => return Err(MetadataError::NotList { key: "files" }),
         };
         let relative_file_paths = match body.get("relative_file_paths") {
             Some(Value::Sequence(items)) => items
@@ -220,10 +225,10 @@ impl BagMetadata {
                 .map(|v| {
                     v.as_str()
                         .map(str::to_string)
-                        .ok_or_else(|| "relative_file_paths holds a non-string".to_string())
+                        .ok_or(MetadataError::FilePathNotString)
                 })
                 .collect::<Result<Vec<_>, _>>()?,
-            _ => return Err("relative_file_paths is missing or not a list".into()),
+            _ => return Err(MetadataError::NoFilePaths),
         };
         let mut custom_data = BTreeMap::new();
         if let Some(Value::Mapping(m)) = body.get("custom_data") {
@@ -256,21 +261,24 @@ impl BagMetadata {
     /// Reads and parses `path` (a `metadata.yaml` file).
     pub fn read(path: &Path) -> Result<Self, BagError> {
         let text = std::fs::read_to_string(path).map_err(|e| BagError::io(path, e))?;
-        BagMetadata::parse(&text).map_err(|reason| BagError::Metadata {
+        BagMetadata::parse(&text).map_err(|source| BagError::Metadata {
             path: path.to_path_buf(),
-            reason,
+            source,
         })
     }
 }
 
-fn parse_topic(v: &Value) -> Result<TopicEntry, String> {
+fn parse_topic(v: &Value) -> Result<TopicEntry, MetadataError> {
     let tm = v
         .get("topic_metadata")
-        .ok_or_else(|| "a topic entry lacks topic_metadata".to_string())?;
+        .ok_or(MetadataError::NoTopicMetadata)?;
     let name = req_str(tm, "name")?;
     let offered_qos_profiles = match tm.get("offered_qos_profiles") {
         None => Vec::new(),
-        Some(q) => qos_list_from_value(q).map_err(|e| format!("topic {name}: {e}"))?,
+        Some(q) => qos_list_from_value(q).map_err(|source| MetadataError::Qos {
+            topic: name.clone(),
+            source,
+        })?,
     };
     Ok(TopicEntry {
         type_name: req_str(tm, "type")?,
@@ -282,7 +290,7 @@ fn parse_topic(v: &Value) -> Result<TopicEntry, String> {
     })
 }
 
-fn parse_file(v: &Value) -> Result<FileEntry, String> {
+fn parse_file(v: &Value) -> Result<FileEntry, MetadataError> {
     Ok(FileEntry {
         path: req_str(v, "path")?,
         starting_time_ns: nested_u64(v, "starting_time", "nanoseconds_since_epoch").unwrap_or(0),
@@ -300,20 +308,20 @@ fn yaml_string(v: &Value) -> Option<String> {
     }
 }
 
-fn req_str(v: &Value, key: &str) -> Result<String, String> {
+fn req_str(v: &Value, key: &str) -> Result<String, MetadataError> {
     v.get(key)
         .and_then(yaml_string)
-        .ok_or_else(|| format!("{key} is missing or not a string"))
+        .ok_or_else(|| MetadataError::NotString { key: key.into() })
 }
 
 fn opt_str(v: &Value, key: &str) -> String {
     v.get(key).and_then(yaml_string).unwrap_or_default()
 }
 
-fn req_u64(v: &Value, key: &str) -> Result<u64, String> {
+fn req_u64(v: &Value, key: &str) -> Result<u64, MetadataError> {
     v.get(key)
         .and_then(Value::as_u64)
-        .ok_or_else(|| format!("{key} is missing or not an unsigned integer"))
+        .ok_or_else(|| MetadataError::NotUnsigned { key: key.into() })
 }
 
 fn nested_u64(v: &Value, outer: &str, inner: &str) -> Option<u64> {
@@ -358,6 +366,7 @@ fn scalar(s: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::error::QosError;
 
     fn sample() -> BagMetadata {
         BagMetadata {
@@ -420,8 +429,26 @@ mod tests {
 
     #[test]
     fn bad_metadata_is_an_error() {
-        assert!(BagMetadata::parse("::: [").is_err());
-        assert!(BagMetadata::parse("rosbag2_bagfile_information: 3").is_err());
-        assert!(BagMetadata::parse("rosbag2_bagfile_information:\n  version: 9\n").is_err());
+        assert!(matches!(
+            BagMetadata::parse("::: ["),
+            Err(MetadataError::Yaml(_))
+        ));
+        assert_eq!(
+            BagMetadata::parse("rosbag2_bagfile_information: 3"),
+            Err(MetadataError::NoInformation)
+        );
+        assert_eq!(
+            BagMetadata::parse("rosbag2_bagfile_information:\n  version: 9\n"),
+            Err(MetadataError::NoFilePaths)
+        );
+        let bad_qos = "rosbag2_bagfile_information:\n  version: 9\n  storage_identifier: mcap\n  \
+                       relative_file_paths: [a.mcap]\n  topics_with_message_count:\n    - \
+                       topic_metadata:\n        name: /x\n        type: std_msgs/msg/Float64\n        \
+                       offered_qos_profiles: 42\n";
+        let e = BagMetadata::parse(bad_qos).unwrap_err();
+        assert!(
+            matches!(&e, MetadataError::Qos { topic, source: QosError::NotAList(_) } if topic == "/x"),
+            "{e:?}"
+        );
     }
 }

@@ -11,6 +11,8 @@ use std::fmt;
 
 use serde_yaml::Value;
 
+use crate::error::QosError;
+
 /// A duration as rmw stores it: whole seconds plus nanoseconds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct RmwDuration {
@@ -218,16 +220,17 @@ impl QosProfile {
         ));
     }
 
-    fn from_yaml(v: &Value) -> Result<Self, String> {
-        let map = v
-            .as_mapping()
-            .ok_or_else(|| "a QoS profile is not a mapping".to_string())?;
+    fn from_yaml(v: &Value) -> Result<Self, QosError> {
+        let map = v.as_mapping().ok_or(QosError::NotMapping)?;
         let get = |key: &str| {
             map.get(key)
-                .ok_or_else(|| format!("QoS profile lacks {key:?}"))
+                .ok_or_else(|| QosError::Missing { key: key.into() })
         };
-        let bad = |key: &str| format!("QoS profile has a bad {key:?}: {:?}", map.get(key));
-        let duration = |key: &str| -> Result<RmwDuration, String> {
+        let bad = |key: &str| QosError::Bad {
+            key: key.into(),
+            value: format!("{:?}", map.get(key)),
+        };
+        let duration = |key: &str| -> Result<RmwDuration, QosError> {
             let d = get(key)?;
             let field = |f: &str| d.get(f).and_then(Value::as_u64);
             match (field("sec"), field("nsec")) {
@@ -281,24 +284,21 @@ pub fn qos_list_to_yaml(profiles: &[QosProfile]) -> String {
 
 /// Parses an `offered_qos_profiles` text (metadata version 9 names or ≤ 8 integers).
 /// An empty text is an empty list.
-pub fn parse_qos_list(text: &str) -> Result<Vec<QosProfile>, String> {
+pub fn parse_qos_list(text: &str) -> Result<Vec<QosProfile>, QosError> {
     if text.trim().is_empty() {
         return Ok(Vec::new());
     }
-    let value: Value =
-        serde_yaml::from_str(text).map_err(|e| format!("offered_qos_profiles is not YAML: {e}"))?;
+    let value: Value = serde_yaml::from_str(text).map_err(|e| QosError::Yaml(e.to_string()))?;
     qos_list_from_value(&value)
 }
 
 /// Parses an already-loaded YAML value holding a list of QoS profiles.
-pub(crate) fn qos_list_from_value(value: &Value) -> Result<Vec<QosProfile>, String> {
+pub(crate) fn qos_list_from_value(value: &Value) -> Result<Vec<QosProfile>, QosError> {
     match value {
         Value::Null => Ok(Vec::new()),
         Value::String(s) => parse_qos_list(s),
         Value::Sequence(items) => items.iter().map(QosProfile::from_yaml).collect(),
-        other => Err(format!(
-            "offered_qos_profiles is neither a list nor a text: {other:?}"
-        )),
+        other => Err(QosError::NotAList(format!("{other:?}"))),
     }
 }
 
@@ -341,9 +341,12 @@ mod tests {
 
     #[test]
     fn bad_qos_is_an_error_not_a_panic() {
-        assert!(parse_qos_list("- history: sometimes").is_err());
-        assert!(parse_qos_list("{{{").is_err());
-        assert!(parse_qos_list("42").is_err());
+        assert!(matches!(
+            parse_qos_list("- history: sometimes"),
+            Err(QosError::Bad { key, .. }) if key == "history"
+        ));
+        assert!(matches!(parse_qos_list("{{{"), Err(QosError::Yaml(_))));
+        assert!(matches!(parse_qos_list("42"), Err(QosError::NotAList(_))));
         assert_eq!(parse_qos_list("").unwrap(), vec![]);
     }
 }

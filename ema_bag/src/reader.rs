@@ -8,7 +8,7 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use crate::error::BagError;
+use crate::error::{BagError, QosError};
 use crate::iter::Messages;
 use crate::layout::resolve;
 use crate::mcap_file::{open_file, BlockSource, FileRecovery, OpenedFile};
@@ -37,7 +37,7 @@ pub struct TopicSummary {
 
 impl TopicSummary {
     /// Parses [`TopicSummary::offered_qos_profiles`].
-    pub fn qos_profiles(&self) -> Result<Vec<QosProfile>, String> {
+    pub fn qos_profiles(&self) -> Result<Vec<QosProfile>, QosError> {
         parse_qos_list(&self.offered_qos_profiles)
     }
 
