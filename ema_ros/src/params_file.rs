@@ -19,7 +19,7 @@ use std::path::{Path, PathBuf};
 
 use serde_yaml::{Mapping, Value};
 
-use crate::params::{from_yaml, ParameterValue};
+use crate::params::{from_yaml, ParameterValue, ValueError};
 
 /// A parameter file that cannot be used.
 #[derive(Debug, thiserror::Error)]
@@ -41,12 +41,56 @@ pub enum ParamsFileError {
         source: serde_yaml::Error,
     },
     /// The YAML is not in the ROS 2 parameter layout.
-    #[error("parameter file {path}: {message}")]
+    #[error("parameter file {path}: {source}")]
     Layout {
         /// The file.
         path: PathBuf,
         /// What is wrong, naming the key.
-        message: String,
+        #[source]
+        source: LayoutError,
+    },
+}
+
+/// Why parameter-file text is not in the ROS 2 layout
+/// (`<node pattern>: ros__parameters: {name: value, ...}`). Each variant
+/// names the key concerned.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum LayoutError {
+    /// The text is not YAML (parser message, with line and column).
+    #[error("{0}")]
+    Yaml(String),
+    /// The top level is not a mapping of node names.
+    #[error("the top level must be a mapping of node names")]
+    TopLevel,
+    /// A node-level key that is not a name.
+    #[error("key {key} is not a node name")]
+    NodeKey {
+        /// The key (debug form).
+        key: String,
+    },
+    /// A node-level value that is not a mapping.
+    #[error("`{path}` should be a mapping (node name: ros__parameters: ...)")]
+    NotMapping {
+        /// The node path of the value, e.g. `/left/ema_twin`.
+        path: String,
+    },
+    /// `ros__parameters` at the top level.
+    #[error("`ros__parameters` must be under a node name")]
+    RosParametersAtTop,
+    /// A parameter key that is not a name.
+    #[error("parameter key {key} is not a name")]
+    ParameterKey {
+        /// The key (debug form).
+        key: String,
+    },
+    /// A value that is no ROS parameter value.
+    #[error("parameter `{name}`: {source}")]
+    Value {
+        /// The dotted parameter name.
+        name: String,
+        /// Why.
+        #[source]
+        source: ValueError,
     },
 }
 
@@ -80,17 +124,19 @@ fn collect_sections(
     node_path: &str,
     map: &Mapping,
     sections: &mut Vec<(String, Mapping)>,
-) -> Result<(), String> {
+) -> Result<(), LayoutError> {
     for (key, value) in map {
-        let key = key_text(key).ok_or_else(|| format!("key {key:?} is not a node name"))?;
+        let key = key_text(key).ok_or_else(|| LayoutError::NodeKey {
+            key: format!("{key:?}"),
+        })?;
         let Value::Mapping(inner) = value else {
-            return Err(format!(
-                "`{node_path}/{key}` should be a mapping (node name: ros__parameters: ...)"
-            ));
+            return Err(LayoutError::NotMapping {
+                path: format!("{node_path}/{key}"),
+            });
         };
         if key == "ros__parameters" {
             if node_path.is_empty() {
-                return Err("`ros__parameters` must be under a node name".to_owned());
+                return Err(LayoutError::RosParametersAtTop);
             }
             sections.push((node_path.to_owned(), inner.clone()));
         } else {
@@ -110,12 +156,13 @@ pub struct ParamsFile {
 
 impl ParamsFile {
     /// Parses parameter-file text (an empty file has no sections).
-    pub fn parse(text: &str) -> Result<ParamsFile, String> {
-        let yaml: Value = serde_yaml::from_str(text).map_err(|e| e.to_string())?;
+    pub fn parse(text: &str) -> Result<ParamsFile, LayoutError> {
+        let yaml: Value =
+            serde_yaml::from_str(text).map_err(|e| LayoutError::Yaml(e.to_string()))?;
         let map = match yaml {
             Value::Mapping(map) => map,
             Value::Null => Mapping::new(),
-            _ => return Err("the top level must be a mapping of node names".to_owned()),
+            _ => return Err(LayoutError::TopLevel),
         };
         let mut sections = Vec::new();
         collect_sections("", &map, &mut sections)?;
@@ -134,9 +181,9 @@ impl ParamsFile {
                 source,
             });
         }
-        ParamsFile::parse(&text).map_err(|message| ParamsFileError::Layout {
+        ParamsFile::parse(&text).map_err(|source| ParamsFileError::Layout {
             path: path.to_owned(),
-            message,
+            source,
         })
     }
 
@@ -153,12 +200,12 @@ impl ParamsFile {
 
     /// The parameters for the node `node_fqn` as ROS parameter values, in
     /// order, later ones winning.
-    pub fn params_for(&self, node_fqn: &str) -> Result<Vec<(String, ParameterValue)>, String> {
+    pub fn params_for(&self, node_fqn: &str) -> Result<Vec<(String, ParameterValue)>, LayoutError> {
         self.yaml_params_for(node_fqn)?
             .into_iter()
             .map(|(name, value)| match from_yaml(&value) {
                 Ok(v) => Ok((name, v)),
-                Err(e) => Err(format!("parameter `{name}`: {e}")),
+                Err(source) => Err(LayoutError::Value { name, source }),
             })
             .collect()
     }
@@ -166,7 +213,7 @@ impl ParamsFile {
     /// The parameters for the node `node_fqn` with their YAML values as
     /// written (lists of any length, no ROS typing), in order, later ones
     /// winning: what an offline command lays over its defaults.
-    pub fn yaml_params_for(&self, node_fqn: &str) -> Result<Vec<(String, Value)>, String> {
+    pub fn yaml_params_for(&self, node_fqn: &str) -> Result<Vec<(String, Value)>, LayoutError> {
         let mut out = Vec::new();
         for (pattern, params) in &self.sections {
             if node_pattern_matches(pattern, node_fqn) {
@@ -177,9 +224,15 @@ impl ParamsFile {
     }
 }
 
-fn flatten_yaml(prefix: &str, map: &Mapping, out: &mut Vec<(String, Value)>) -> Result<(), String> {
+fn flatten_yaml(
+    prefix: &str,
+    map: &Mapping,
+    out: &mut Vec<(String, Value)>,
+) -> Result<(), LayoutError> {
     for (key, value) in map {
-        let key = key_text(key).ok_or_else(|| format!("parameter key {key:?} is not a name"))?;
+        let key = key_text(key).ok_or_else(|| LayoutError::ParameterKey {
+            key: format!("{key:?}"),
+        })?;
         let name = if prefix.is_empty() {
             key
         } else {
@@ -195,7 +248,10 @@ fn flatten_yaml(prefix: &str, map: &Mapping, out: &mut Vec<(String, Value)>) -> 
 
 /// Parses parameter-file text and returns the parameters for the node
 /// `node_fqn` (e.g. `/left/ema_twin`), in order, later ones winning.
-pub fn parse_params(text: &str, node_fqn: &str) -> Result<Vec<(String, ParameterValue)>, String> {
+pub fn parse_params(
+    text: &str,
+    node_fqn: &str,
+) -> Result<Vec<(String, ParameterValue)>, LayoutError> {
     ParamsFile::parse(text)?.params_for(node_fqn)
 }
 
@@ -206,9 +262,9 @@ pub fn load_params_file(
 ) -> Result<Vec<(String, ParameterValue)>, ParamsFileError> {
     ParamsFile::read(path)?
         .params_for(node_fqn)
-        .map_err(|message| ParamsFileError::Layout {
+        .map_err(|source| ParamsFileError::Layout {
             path: path.to_owned(),
-            message,
+            source,
         })
 }
 
@@ -272,10 +328,20 @@ mod tests {
     #[test]
     fn layout_errors_name_the_key() {
         let e = parse_params("n:\n  ros__parameters:\n    x: [1, a]\n", "/n").unwrap_err();
-        assert!(e.contains("`x`"), "{e}");
-        assert!(parse_params("ros__parameters:\n  x: 1\n", "/n").is_err());
-        assert!(parse_params("- a\n", "/n").is_err());
-        assert!(parse_params("n: 3\n", "/n").is_err());
+        assert!(
+            matches!(&e, LayoutError::Value { name, .. } if name == "x"),
+            "{e:?}"
+        );
+        assert!(e.to_string().contains("`x`"), "{e}");
+        assert_eq!(
+            parse_params("ros__parameters:\n  x: 1\n", "/n"),
+            Err(LayoutError::RosParametersAtTop)
+        );
+        assert_eq!(parse_params("- a\n", "/n"), Err(LayoutError::TopLevel));
+        assert_eq!(
+            parse_params("n: 3\n", "/n"),
+            Err(LayoutError::NotMapping { path: "/n".into() })
+        );
         let missing = load_params_file(Path::new("/nonexistent/p.yaml"), "/n").unwrap_err();
         assert!(missing.to_string().contains("/nonexistent/p.yaml"));
     }

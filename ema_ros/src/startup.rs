@@ -150,7 +150,10 @@ mod tests {
         };
         let text = e.to_string();
         assert!(matches!(e, StartupError::AppArgs { .. }), "{e:?}");
-        assert!(text.contains("`--fast`") && text.contains("`n run` takes ROS arguments only (`n run --ros-args"));
+        assert!(
+            text.contains("`--fast`")
+                && text.contains("`n run` takes ROS arguments only (`n run --ros-args")
+        );
     }
 
     #[test]

@@ -295,9 +295,9 @@ pub fn load(sources: &ParamSources) -> Result<Config, ConfigError> {
         }
         let given =
             file.yaml_params_for(&sources.node_fqn)
-                .map_err(|message| ParamsFileError::Layout {
+                .map_err(|source| ParamsFileError::Layout {
                     path: path.clone(),
-                    message,
+                    source,
                 })?;
         origin.extend(std::iter::repeat_n(path.display().to_string(), given.len()));
         pairs.extend(given);
