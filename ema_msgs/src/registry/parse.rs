@@ -142,18 +142,50 @@ fn is_identifier(s: &str) -> bool {
         && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
 }
 
+/// Why a field's type string does not parse.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum TypeSyntaxError {
+    /// `T[` without its `]`.
+    #[error("unterminated array bracket in `{0}`")]
+    UnterminatedArray(String),
+    /// An array size or bound that is not a number.
+    #[error("bad array size `{size}` in `{text}`")]
+    ArraySize {
+        /// The size as written.
+        size: String,
+        /// The whole type string.
+        text: String,
+    },
+    /// `<=N` on a type other than `string` / `wstring`.
+    #[error("only strings can be bounded, not `{0}`")]
+    BoundedNonString(String),
+    /// A string bound that is not a number.
+    #[error("bad string bound `{bound}` in `{text}`")]
+    StringBound {
+        /// The bound as written.
+        bound: String,
+        /// The whole type string.
+        text: String,
+    },
+    /// Not `[pkg/[msg/]]Name` with identifiers.
+    #[error("bad type name `{0}`")]
+    TypeName(String),
+}
+
 /// Parses a type string such as `float64`, `string<=8`, `std_msgs/Header`,
 /// `KeyValue[]` or `char[16]`; `package` resolves names without a package.
-pub fn parse_type(package: &str, text: &str) -> Result<MsgType, String> {
+pub fn parse_type(package: &str, text: &str) -> Result<MsgType, TypeSyntaxError> {
     let (base_text, array) = match text.find('[') {
         None => (text, ArrayKind::Single),
         Some(open) => {
             let inner = text[open + 1..]
                 .strip_suffix(']')
-                .ok_or_else(|| format!("unterminated array bracket in `{text}`"))?;
+                .ok_or_else(|| TypeSyntaxError::UnterminatedArray(text.to_owned()))?;
             let number = |s: &str| {
-                s.parse::<u64>()
-                    .map_err(|_| format!("bad array size `{s}` in `{text}`"))
+                s.parse::<u64>().map_err(|_| TypeSyntaxError::ArraySize {
+                    size: s.to_owned(),
+                    text: text.to_owned(),
+                })
             };
             let array = if inner.is_empty() {
                 ArrayKind::Unbounded
@@ -169,11 +201,14 @@ pub fn parse_type(package: &str, text: &str) -> Result<MsgType, String> {
         let wide = match kind {
             "string" => false,
             "wstring" => true,
-            _ => return Err(format!("only strings can be bounded, not `{kind}`")),
+            _ => return Err(TypeSyntaxError::BoundedNonString(kind.to_owned())),
         };
         let max = bound
             .parse::<u64>()
-            .map_err(|_| format!("bad string bound `{bound}` in `{text}`"))?;
+            .map_err(|_| TypeSyntaxError::StringBound {
+                bound: bound.to_owned(),
+                text: text.to_owned(),
+            })?;
         BaseType::BoundedString { wide, max }
     } else if PRIMITIVE_TYPES.contains(&base_text) {
         BaseType::Primitive(base_text.to_owned())
@@ -183,10 +218,10 @@ pub fn parse_type(package: &str, text: &str) -> Result<MsgType, String> {
             ["Header"] => ("std_msgs", "Header"),
             [name] => (package, *name),
             [pkg, name] | [pkg, "msg", name] => (*pkg, *name),
-            _ => return Err(format!("bad type name `{base_text}`")),
+            _ => return Err(TypeSyntaxError::TypeName(base_text.to_owned())),
         };
         if !is_identifier(pkg) || !is_identifier(name) {
-            return Err(format!("bad type name `{base_text}`"));
+            return Err(TypeSyntaxError::TypeName(base_text.to_owned()));
         }
         BaseType::Nested {
             package: pkg.to_owned(),
@@ -213,7 +248,7 @@ pub fn parse_msg(package: &str, text: &str) -> Result<MsgSpec, ParseError> {
             .split_once(char::is_whitespace)
             .ok_or_else(|| err(line_no, format!("`{line}` has a type but no name")))?;
         let rest = rest.trim_start();
-        let ty = parse_type(package, type_text).map_err(|m| err(line_no, m))?;
+        let ty = parse_type(package, type_text).map_err(|m| err(line_no, m.to_string()))?;
         if let Some((name, value)) = rest.split_once('=') {
             let name = name.trim_end();
             if !is_identifier(name) {
@@ -316,6 +351,40 @@ mod tests {
         assert!(parse_msg("p", "int8[x] x\n").is_err());
         assert!(parse_msg("p", "a/b/c/d x\n").is_err());
         assert!(parse_msg("p", "int8 x\nint8 x\n").is_err());
+    }
+
+    #[test]
+    fn type_syntax_errors_say_which() {
+        use TypeSyntaxError as E;
+        assert_eq!(
+            parse_type("p", "int8[3"),
+            Err(E::UnterminatedArray("int8[3".into()))
+        );
+        assert_eq!(
+            parse_type("p", "int8[<=x]"),
+            Err(E::ArraySize {
+                size: "x".into(),
+                text: "int8[<=x]".into()
+            })
+        );
+        assert_eq!(
+            parse_type("p", "int8<=3"),
+            Err(E::BoundedNonString("int8".into()))
+        );
+        assert_eq!(
+            parse_type("p", "string<=n"),
+            Err(E::StringBound {
+                bound: "n".into(),
+                text: "string<=n".into()
+            })
+        );
+        assert_eq!(
+            parse_type("p", "a/b/c/d"),
+            Err(E::TypeName("a/b/c/d".into()))
+        );
+        let e = parse_msg("p", "int8 ok\nint8<=3 x\n").unwrap_err();
+        assert_eq!(e.line, 2);
+        assert_eq!(e.message, "only strings can be bounded, not `int8`");
     }
 
     #[test]

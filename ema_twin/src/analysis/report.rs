@@ -40,12 +40,40 @@ pub struct Args {
     pub mc_n: Option<u64>,
 }
 
+/// Why a subcommand run gave the report nothing to render.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// The process could not be started.
+    #[error("cannot start: {0}")]
+    Start(std::io::Error),
+    /// It exited with an error (the last lines of its stderr).
+    #[error("exit status {code}: {stderr_tail}")]
+    Exit {
+        /// Exit status (-1: killed by a signal).
+        code: i32,
+        /// Its last non-empty stderr lines, joined with " / ".
+        stderr_tail: String,
+    },
+    /// Its stdout is not JSON.
+    #[error("stdout is not JSON: {0}")]
+    NotJson(serde_json::Error),
+    /// Its JSON is not the result struct the section renders (a field
+    /// renamed, missing or of another type).
+    #[error("its JSON is not a {type_name}: {source}")]
+    Shape {
+        /// The result struct.
+        type_name: &'static str,
+        /// The field concerned.
+        source: serde_json::Error,
+    },
+}
+
 /// The outcome of one subprocess.
 pub struct Run {
     /// The command line as shown in the report.
     pub shown: String,
-    /// Parsed stdout JSON, or the error text.
-    pub out: Result<Value, String>,
+    /// Parsed stdout JSON, or why there is none.
+    pub out: Result<Value, RunError>,
     /// Its stdout as printed.
     pub stdout: String,
     /// Its stderr (benchmark lines, warnings).
@@ -62,9 +90,11 @@ impl Run {
         let v = self.out.as_ref().ok()?;
         match T::deserialize(v) {
             Ok(t) => Some(t),
-            Err(e) => {
-                let name = std::any::type_name::<T>();
-                self.out = Err(format!("its JSON is not a {name}: {e}"));
+            Err(source) => {
+                self.out = Err(RunError::Shape {
+                    type_name: std::any::type_name::<T>(),
+                    source,
+                });
                 None
             }
         }
@@ -132,7 +162,7 @@ impl Ctx {
         match out {
             Err(e) => Run {
                 shown,
-                out: Err(format!("cannot start: {e}")),
+                out: Err(RunError::Start(e)),
                 stdout: String::new(),
                 stderr: String::new(),
                 wall,
@@ -141,14 +171,12 @@ impl Ctx {
                 let stderr = String::from_utf8_lossy(&o.stderr).trim().to_string();
                 let stdout = String::from_utf8_lossy(&o.stdout).to_string();
                 let out = if !o.status.success() {
-                    Err(format!(
-                        "exit status {}: {}",
-                        o.status.code().unwrap_or(-1),
-                        last_lines(&stderr)
-                    ))
+                    Err(RunError::Exit {
+                        code: o.status.code().unwrap_or(-1),
+                        stderr_tail: last_lines(&stderr),
+                    })
                 } else {
-                    serde_json::from_str::<Value>(stdout.trim())
-                        .map_err(|e| format!("stdout is not JSON: {e}"))
+                    serde_json::from_str::<Value>(stdout.trim()).map_err(RunError::NotJson)
                 };
                 Run {
                     shown,
@@ -168,7 +196,12 @@ impl Ctx {
 
     /// Records a failed command in its section, visibly.
     pub fn fail(&mut self, section: &str, r: &Run) {
-        let e = r.out.as_ref().err().cloned().unwrap_or_default();
+        let e = r
+            .out
+            .as_ref()
+            .err()
+            .map(ToString::to_string)
+            .unwrap_or_default();
         let _ = write!(
             self.md,
             "\n> **MISSING — this part of the section could not be generated.** `{}` failed: {}\n\n",

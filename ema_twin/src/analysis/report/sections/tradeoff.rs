@@ -108,7 +108,7 @@ pub fn tradeoff(ctx: &mut Ctx) {
 
 /// The `dcommand:V` variants and `default` against `V_d` [V]: `t_FD` [ms],
 /// dev max [mrad], false alarms and hazardous misses [count].
-fn knob_plot(path: &Path, summary: &[VariantSummary]) -> Result<(), String> {
+fn knob_plot(path: &Path, summary: &[VariantSummary]) -> Result<(), KnobPlotError> {
     let mut knob: Vec<(f64, &VariantSummary)> = summary
         .iter()
         .filter_map(|s| {
@@ -121,7 +121,7 @@ fn knob_plot(path: &Path, summary: &[VariantSummary]) -> Result<(), String> {
         .collect();
     knob.sort_by(|a, b| a.0.total_cmp(&b.0));
     if knob.is_empty() {
-        return Err("no dcommand:V variant in the campaign".into());
+        return Err(KnobPlotError::NoVariant);
     }
     let x: Vec<f64> = knob.iter().map(|(w, _)| *w).collect();
     let col =
@@ -180,6 +180,17 @@ fn knob_plot(path: &Path, summary: &[VariantSummary]) -> Result<(), String> {
         "d-axis command threshold V_d [V]",
         &panels,
         &[],
-    )
-    .map_err(|e| e.to_string())
+    )?;
+    Ok(())
+}
+
+/// Why the trade-off figure was not drawn.
+#[derive(Debug, thiserror::Error)]
+enum KnobPlotError {
+    /// The campaign has no `dcommand:V` (or `default`) variant to plot.
+    #[error("no dcommand:V variant in the campaign")]
+    NoVariant,
+    /// The plot could not be drawn.
+    #[error(transparent)]
+    Plot(#[from] crate::plots::PlotError),
 }
