@@ -14,7 +14,7 @@
 use crate::com::{voltage_limit, ComLane, ComOutput};
 use crate::equilibrium::{static_equilibrium, Equilibrium};
 use crate::fault::{FaultError, Hardover, HardoverRequest};
-use crate::mon::{InverterCommand, MonLane, MonitorBank, MonitorId, Reaction};
+use crate::mon::{InverterCommand, MonLane, MonitorBank, Reaction};
 use crate::params::{ModelParams, ParamError};
 use crate::plant::{drivetrain, InverterMode, Plant, PlantInput, PlantState};
 use crate::sensors::{SensorReadings, SensorSuite};
@@ -410,10 +410,5 @@ impl Twin {
     /// keep the state they have in service.
     pub fn clear_monitor_latches(&mut self) {
         self.mon.bank.clear_latches();
-    }
-
-    /// The monitor that confirmed first, if any.
-    pub fn first_monitor(&self) -> Option<MonitorId> {
-        self.reaction.first
     }
 }

@@ -163,7 +163,7 @@ fn literal_hardover_figures_across_fault_instants_in_a_settled_hold() {
             let s = tw.step();
             dev = dev.max((s.x.theta_o - theta0).abs());
         }
-        assert_eq!(tw.first_monitor().map(|m| m.name()), Some("over_speed"));
+        assert_eq!(tw.reaction().first.map(|m| m.name()), Some("over_speed"));
         t_fds.push(tw.reaction().t_fd.unwrap() - t_fi);
         devs.push(dev);
     }

@@ -10,7 +10,8 @@
 //!   `node.*`);
 //! * [`monitoring`]: a monitor bank's states as `MonitorFlags` and
 //!   `DiagnosticStatus`, shared with the twin's MON lane;
-//! * [`report`]: `MonitorFlags` and the diagnostics of this node;
+//! * [`output`]: what the node publishes, `MonitorFlags` and its
+//!   diagnostics, computed without DDS;
 //! * [`node`]: the ROS 2 node.
 
 #![warn(missing_docs)]
@@ -19,5 +20,5 @@ pub mod checks;
 pub mod monitoring;
 
 pub mod node;
+pub mod output;
 pub mod params;
-pub mod report;

@@ -12,7 +12,7 @@
 //! | `ema/stator_temperature` | `sensor_msgs/Temperature` | sub | reliable, keep-last 100 |
 //! | `ema/flap_cmd` | `std_msgs/Float64` | sub | reliable, keep-last 10 |
 //! | `~/monitor_flags` | `ema_msgs/MonitorFlags` | pub | reliable, keep-last 10: one per update (one per input stamp), and one per watchdog tick while the inputs are stale |
-//! | `diagnostics` | `diagnostic_msgs/DiagnosticArray` | pub | reliable, keep-last 10, see [`crate::report`] |
+//! | `diagnostics` | `diagnostic_msgs/DiagnosticArray` | pub | reliable, keep-last 10, see [`crate::output`] |
 //! | `~/reset` | `std_srvs/Trigger` | server | clears the latches and counters (as the twin's `ema/reset` does for its MON lane) |
 //!
 //! All names are relative, so `-r __ns:=/left` moves them all
@@ -51,8 +51,8 @@ use smol::future::FutureExt as _;
 use smol::stream::StreamExt as _;
 
 use crate::checks::{Checks, Input};
+use crate::output::{self, MonitorNodeDiagnostics};
 use crate::params::{self, MonitorConfig};
-use crate::report::{self, MonitorNodeDiagnostics};
 use ema_ros::log::{Logger, Throttle};
 
 /// The node's name before `__node` remaps.
@@ -112,7 +112,7 @@ struct Monitor<'a> {
 
 impl Monitor<'_> {
     fn publish_flags(&self, now: Instant) {
-        let flags = report::monitor_flags(&self.checks.borrow(), &self.source, now);
+        let flags = output::monitor_flags(&self.checks.borrow(), &self.source, now);
         self.flags_out.push(flags);
     }
 

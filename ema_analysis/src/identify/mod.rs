@@ -13,7 +13,7 @@
 //!   [`output_friction`] — `Tsfo`, `ωsfo`, `dvfo` at constant speed (test 6);
 //!   [`brake`] — `kb`, `db` (test 4); [`calibration`] — phase-current
 //!   offsets from the inverter-off samples; [`lsq`] — the least-squares
-//!   solver; [`report`] — the Table 3 comparison; [`result`] — what
+//!   solver; [`comparison`] — the Table 3 comparison; [`result`] — what
 //!   `ema_twin identify --json` prints; [`fitted`] — measured vs fitted
 //!   for plots.
 //!
@@ -32,6 +32,7 @@ pub mod brake;
 pub mod calibration;
 pub mod campaign;
 pub mod cogging;
+pub mod comparison;
 pub mod electrical;
 pub mod fitted;
 pub mod friction;
@@ -40,13 +41,12 @@ pub mod inertia;
 pub mod lsq;
 pub mod output;
 pub mod output_friction;
-pub mod report;
 pub mod result;
 pub mod rig;
 pub mod series;
 pub mod shaft;
 
-pub use report::{spread, table, ParamRow, Spread, PARAMETER_NAMES};
+pub use comparison::{spread, table, ParamRow, Spread, PARAMETER_NAMES};
 pub use result::{IdentifyResult, SeedsResult};
 pub use series::Series;
 pub use shaft::{DeltaZero, Design};

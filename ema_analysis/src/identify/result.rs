@@ -3,7 +3,7 @@
 //! serialises them, the report reads [`IdentifyResult`] back whole (a
 //! renamed or missing field fails there instead of printing "—").
 
-use super::report::{f64_or_nan, spread, ParamRow, Spread, SPREAD_BAND};
+use super::comparison::{f64_or_nan, spread, ParamRow, Spread, SPREAD_BAND};
 use super::{DeltaZero, Identified, SeedRun, Series};
 use serde::{Deserialize, Serialize};
 

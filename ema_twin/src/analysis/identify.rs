@@ -19,8 +19,8 @@ use crate::offline::OfflineError;
 use crate::plots::{self, Panel, Series as PlotSeries};
 use crate::progress::Progress;
 use ema_analysis::identify::{
-    fitted::fitted, identify, identify_seeds, report::unit, report::SPREAD_BAND, run_campaign,
-    table, Design, Identified, IdentifyResult, ParamRow, SeedsResult, Series,
+    comparison::unit, comparison::SPREAD_BAND, fitted::fitted, identify, identify_seeds,
+    run_campaign, table, Design, Identified, IdentifyResult, ParamRow, SeedsResult, Series,
 };
 use ema_model::params::{ModelParams, SensorProfile};
 use std::path::{Path, PathBuf};

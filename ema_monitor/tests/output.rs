@@ -1,12 +1,12 @@
-//! `MonitorFlags` and diagnostics of the monitor node ([`ema_monitor::report`]).
+//! `MonitorFlags` and diagnostics of the monitor node ([`ema_monitor::output`]).
 
 use std::time::{Duration, Instant};
 
 use ema_model::ModelParams;
 use ema_monitor::checks::Checks;
 use ema_monitor::monitoring::{ERROR, OK, STALE};
+use ema_monitor::output::{monitor_flags, MonitorNodeDiagnostics, HOLDOFF};
 use ema_monitor::params::MonitorNodeParams;
-use ema_monitor::report::{monitor_flags, MonitorNodeDiagnostics, HOLDOFF};
 use ema_msgs::msg::MotorCurrents;
 use ema_msgs::std_types::{Header, JointState, Temperature, Time};
 
