@@ -185,35 +185,8 @@ pub fn identify(series: &[Series], prior: &ModelParams) -> Result<Identified, Id
     let mut checks = Vec::new();
 
     // Tests 1 and 2: R, L per run; test 1's mean is reported, test 2 confirms.
-    let mut elec = |t: u8, axis| -> Result<Option<(f64, f64)>, IdentifyError> {
-        let runs = by(t);
-        if runs.is_empty() {
-            return Ok(None);
-        }
-        let fits = runs
-            .iter()
-            .map(|s| electrical::fit(s, axis, nd).map(|f| (s.label.clone(), f)))
-            .collect::<Result<Vec<_>, _>>()?;
-        for (label, f) in &fits {
-            checks.push(Check {
-                name: format!("R (test {t}, {label})"),
-                value: f.r,
-                reference: m.r,
-            });
-            checks.push(Check {
-                name: format!("L (test {t}, {label})"),
-                value: f.l,
-                reference: m.l,
-            });
-        }
-        let n = fits.len() as f64;
-        Ok(Some((
-            fits.iter().map(|f| f.1.r).sum::<f64>() / n,
-            fits.iter().map(|f| f.1.l).sum::<f64>() / n,
-        )))
-    };
-    let e1 = elec(1, electrical::Axis::D)?;
-    let e2 = elec(2, electrical::Axis::Q)?;
+    let e1 = electrical_means(&by(1), 1, electrical::Axis::D, nd, m, &mut checks)?;
+    let e2 = electrical_means(&by(2), 2, electrical::Axis::Q, nd, m, &mut checks)?;
     let (r, l) = match (e1, e2) {
         (Some((r, l)), _) => (Value::identified(r, 1), Value::identified(l, 1)),
         (None, Some((r, l))) => (Value::identified(r, 2), Value::identified(l, 2)),
@@ -281,39 +254,8 @@ pub fn identify(series: &[Series], prior: &ModelParams) -> Result<Identified, Id
     } else {
         Some(output_friction::fit(&t6, &d)?)
     };
-    let (t_sfo, omega_sfo, d_vfo) = match (&f6, &os) {
-        (Some(f6), _) => {
-            if let Some(o) = &os {
-                let f5 = o.friction;
-                for (name, value, reference) in [
-                    ("T_sfo", f5.t_sf, dt.t_sfo),
-                    ("omega_sfo", f5.omega_sf, dt.omega_sfo),
-                    ("d_vfo", f5.d_v, dt.d_vfo),
-                ] {
-                    checks.push(Check {
-                        name: format!("{name} (test 5)"),
-                        value,
-                        reference,
-                    });
-                }
-            }
-            let omega_sfo = match (f6.omega_sf_identified, &os) {
-                (true, _) => Value::identified(f6.friction.omega_sf, 6),
-                (false, Some(o)) => Value::identified(o.friction.omega_sf, 5),
-                (false, None) => Value::configured(dt.omega_sfo),
-            };
-            (
-                Value::identified(f6.friction.t_sf, 6),
-                omega_sfo,
-                Value::identified(f6.friction.d_v, 6),
-            )
-        }
-        (None, o) => (
-            v5(o.as_ref().map(|s| s.friction.t_sf), dt.t_sfo),
-            v5(o.as_ref().map(|s| s.friction.omega_sf), dt.omega_sfo),
-            v5(o.as_ref().map(|s| s.friction.d_v), dt.d_vfo),
-        ),
-    };
+    let (t_sfo, omega_sfo, d_vfo) =
+        output_friction_values(f6.as_ref(), os.as_ref(), dt, &mut checks);
 
     // Test 4: brakes.
     let t4 = by_c(4);
@@ -351,6 +293,88 @@ pub fn identify(series: &[Series], prior: &ModelParams) -> Result<Identified, Id
         cogging: cog,
         checks,
     })
+}
+
+/// Tests 1 or 2 (`test`, on `axis`): `R`, `L` of each run as checks, and
+/// their means `(R [Ω], L [H])`; `None` without runs.
+fn electrical_means(
+    runs: &[&Series],
+    test: u8,
+    axis: electrical::Axis,
+    nd: f64,
+    m: &ema_model::params::MotorParams,
+    checks: &mut Vec<Check>,
+) -> Result<Option<(f64, f64)>, IdentifyError> {
+    if runs.is_empty() {
+        return Ok(None);
+    }
+    let fits = runs
+        .iter()
+        .map(|s| electrical::fit(s, axis, nd).map(|f| (s.label.clone(), f)))
+        .collect::<Result<Vec<_>, _>>()?;
+    for (label, f) in &fits {
+        checks.push(Check {
+            name: format!("R (test {test}, {label})"),
+            value: f.r,
+            reference: m.r,
+        });
+        checks.push(Check {
+            name: format!("L (test {test}, {label})"),
+            value: f.l,
+            reference: m.l,
+        });
+    }
+    let n = fits.len() as f64;
+    Ok(Some((
+        fits.iter().map(|f| f.1.r).sum::<f64>() / n,
+        fits.iter().map(|f| f.1.l).sum::<f64>() / n,
+    )))
+}
+
+/// The output friction `(T_sfo, ω_sfo, d_vfo)`: test 6's where it ran
+/// (test 5's then become checks; `ω_sfo` from test 5 when test 6 could not
+/// resolve it), else test 5's, else the configured values.
+fn output_friction_values(
+    f6: Option<&output_friction::OutputFriction>,
+    os: Option<&output::OutputSide>,
+    dt: &ema_model::params::DrivetrainParams,
+    checks: &mut Vec<Check>,
+) -> (Value, Value, Value) {
+    let v5 = |x: Option<f64>, fallback: f64| match x {
+        Some(v) => Value::identified(v, 5),
+        None => Value::configured(fallback),
+    };
+    let Some(f6) = f6 else {
+        return (
+            v5(os.map(|s| s.friction.t_sf), dt.t_sfo),
+            v5(os.map(|s| s.friction.omega_sf), dt.omega_sfo),
+            v5(os.map(|s| s.friction.d_v), dt.d_vfo),
+        );
+    };
+    if let Some(o) = os {
+        let f5 = o.friction;
+        for (name, value, reference) in [
+            ("T_sfo", f5.t_sf, dt.t_sfo),
+            ("omega_sfo", f5.omega_sf, dt.omega_sfo),
+            ("d_vfo", f5.d_v, dt.d_vfo),
+        ] {
+            checks.push(Check {
+                name: format!("{name} (test 5)"),
+                value,
+                reference,
+            });
+        }
+    }
+    let omega_sfo = match (f6.omega_sf_identified, os) {
+        (true, _) => Value::identified(f6.friction.omega_sf, 6),
+        (false, Some(o)) => Value::identified(o.friction.omega_sf, 5),
+        (false, None) => Value::configured(dt.omega_sfo),
+    };
+    (
+        Value::identified(f6.friction.t_sf, 6),
+        omega_sfo,
+        Value::identified(f6.friction.d_v, 6),
+    )
 }
 
 /// Runs the whole campaign on the bench for `p` (independent runs in

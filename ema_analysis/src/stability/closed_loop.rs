@@ -120,6 +120,12 @@ fn pi(kp: f64, ki: f64, ts: f64, e: &Lin, z: &Lin) -> (Lin, Lin) {
 }
 
 /// Builds the closed loop for `loops` around `plant`, broken at `brk`.
+///
+/// Long because it writes the controller as the block diagram reads, one
+/// loop after the other (position, speed, SES, the q and d current loops),
+/// each signal a linear form of the state, and then fills the state matrix
+/// from those forms; split, the forms would travel through many arguments
+/// and the diagram would no longer be visible in one place.
 pub fn assemble(
     p: &ModelParams,
     plant: &DiscretePlant,

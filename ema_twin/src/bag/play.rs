@@ -252,8 +252,9 @@ fn publish_on_time(
     (sent, failed)
 }
 
-/// Runs `play`.
-pub fn run(a: &PlayArgs) -> Result<(), BagCmdError> {
+/// Refuses a `--rate` outside (0, 1e6] and a `--delay` or `--wait-timeout`
+/// outside [0, 3600] s.
+fn check_numbers(a: &PlayArgs) -> Result<(), BagCmdError> {
     if !(a.rate.is_finite() && a.rate > 0.0 && a.rate <= 1e6) {
         return Err(BagCmdError::Usage(format!(
             "--rate {} must be a number in (0, 1e6]",
@@ -267,6 +268,25 @@ pub fn run(a: &PlayArgs) -> Result<(), BagCmdError> {
             )));
         }
     }
+    Ok(())
+}
+
+/// Reliable delivery of the last messages: waits (≤ 5 s per writer) until
+/// every matched subscriber acknowledged them, then lingers 300 ms so a late
+/// repair can go out before the writers are dropped. Returns how many
+/// writers were not acknowledged in time.
+fn await_acknowledgments(writers: &[raw::RawWriter]) -> usize {
+    let unacked = writers
+        .iter()
+        .filter(|w| !matches!(w.wait_for_acknowledgments(Duration::from_secs(5)), Ok(true)))
+        .count();
+    std::thread::sleep(Duration::from_millis(300));
+    unacked
+}
+
+/// Runs `play`.
+pub fn run(a: &PlayArgs) -> Result<(), BagCmdError> {
+    check_numbers(a)?;
     let (ros_args, rest) = RosArgs::parse(a.ros_args.iter().cloned()).map_err(RosError::from)?;
     if let Some(first) = rest.first() {
         return Err(BagCmdError::Usage(format!(
@@ -327,16 +347,7 @@ pub fn run(a: &PlayArgs) -> Result<(), BagCmdError> {
     );
     let _ = std::io::Write::flush(&mut std::io::stdout());
     let (sent, failed) = publish_on_time(&writers, messages, a.rate, &shutdown);
-    // Reliable delivery of the last messages: wait (<= 5 s) until every matched
-    // subscriber acknowledged them, then linger briefly so a late repair can go out
-    // before the writers are dropped.
-    let mut unacked = 0;
-    for w in &writers {
-        if !matches!(w.wait_for_acknowledgments(Duration::from_secs(5)), Ok(true)) {
-            unacked += 1;
-        }
-    }
-    std::thread::sleep(Duration::from_millis(300));
+    let unacked = await_acknowledgments(&writers);
     drop(writers);
     drop(ros);
     drop(context);

@@ -102,6 +102,9 @@ pub fn write_csv(path: &Path, trace: &[TraceRow]) -> Result<(), OfflineError> {
 }
 
 /// θo, ωm, currents and monitor flags against time, t_FD and t_FC marked.
+///
+/// Long because it draws four stacked panels (axes, series, markers,
+/// legends) that share the chart contexts, which do not split well.
 pub fn plot(path: &Path, r: &TransientResult) -> Result<(), OfflineError> {
     let t: Vec<f64> = r.trace.iter().map(|x| x.t * 1e3).collect();
     let col = |f: fn(&TraceRow) -> f64| r.trace.iter().map(f).collect::<Vec<f64>>();
