@@ -12,11 +12,13 @@
 
 mod flat;
 mod groups;
+mod monitors;
 mod osm_choice;
 mod validate;
 
 pub use flat::{apply_flat, apply_override, parse_scalar};
 pub use groups::*;
+pub use monitors::*;
 pub use osm_choice::{OsmFilterChoice, OsmFilterChoiceError};
 pub use validate::ParamError;
 
@@ -24,7 +26,11 @@ use serde::{Deserialize, Serialize};
 
 /// The sources that define the parameters: each field's doc comment is the
 /// parameter's description (`describe_parameters` of the nodes reads them).
-pub const DOC_SOURCES: &[&str] = &[include_str!("mod.rs"), include_str!("groups.rs")];
+pub const DOC_SOURCES: &[&str] = &[
+    include_str!("mod.rs"),
+    include_str!("groups.rs"),
+    include_str!("monitors.rs"),
+];
 
 /// All parameters of the model, grouped as in the parameter file.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
