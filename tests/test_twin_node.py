@@ -144,15 +144,34 @@ def test_discovery_names_and_types(twin, ros):
         "/ema/flap_cmd": "std_msgs/msg/Float64",
         "/ema/load_cmd": "std_msgs/msg/Float64",
     }
-    by_node_pub = dict(ros.node.get_publisher_names_and_types_by_node("ema_twin", "/"))
-    by_node_sub = dict(ros.node.get_subscriber_names_and_types_by_node("ema_twin", "/"))
-    for topic, typ in expected.items():
-        where = by_node_sub if topic.endswith("_cmd") else by_node_pub
-        assert typ in where.get(topic, []), (topic, where)
+    expected_services = {
+        "/ema/inject_fault": ["ema_msgs/srv/InjectFault"],
+        "/ema/reset": ["std_srvs/srv/Trigger"],
+    }
+
+    def graph():
+        return (dict(ros.node.get_publisher_names_and_types_by_node("ema_twin", "/")),
+                dict(ros.node.get_subscriber_names_and_types_by_node("ema_twin", "/")),
+                dict(ros.node.get_service_names_and_types_by_node("ema_twin", "/")))
+
+    def missing(by_node_pub, by_node_sub, services):
+        gone = [(topic, typ) for topic, typ in expected.items()
+                if typ not in (by_node_sub if topic.endswith("_cmd") else by_node_pub).get(topic, [])]
+        gone += [(name, typ) for name, typ in expected_services.items() if services.get(name) != typ]
+        return gone
+
+    # Endpoints are announced one by one (SEDP); on a loaded machine the
+    # last ones can follow the first sample by a while, as for any rmw.
+    deadline = time.monotonic() + 10.0
+    seen = graph()
+    while missing(*seen) and time.monotonic() < deadline:
+        time.sleep(0.05)
+        seen = graph()
+    by_node_pub, by_node_sub, services = seen
+    assert not missing(*seen), (missing(*seen), seen)
     assert "/clock" not in by_node_pub, "realtime mode must not publish /clock"
-    services = dict(ros.node.get_service_names_and_types_by_node("ema_twin", "/"))
-    assert services.get("/ema/inject_fault") == ["ema_msgs/srv/InjectFault"], services
-    assert services.get("/ema/reset") == ["std_srvs/srv/Trigger"], services
+    for name, typ in expected_services.items():
+        assert services.get(name) == typ, services
     # The QoS rclpy sees: reliable, volatile.
     from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
     infos = [i for i in ros.node.get_publishers_info_by_topic("/joint_states") if i.node_name == "ema_twin"]
