@@ -174,10 +174,6 @@ pub struct MonitorBank {
     sustained: SustainedDeviation,
     d_axis: DAxisReplica,
     first: Option<MonitorId>,
-    /// The last update interval, in [ns] and in [s] (`dt_ns · 1e-9`,
-    /// cached: the interval is the same `Ts` at every update of the MON
-    /// lane, and the integer-to-float conversion is not free at 10 kHz).
-    dt: (u64, f64),
 }
 
 impl MonitorBank {
@@ -249,7 +245,6 @@ impl MonitorBank {
                 m.d_command_tau,
             ),
             first: None,
-            dt: (0, 0.0),
         }
     }
 
@@ -258,10 +253,7 @@ impl MonitorBank {
     /// this update did.
     #[inline]
     pub fn update(&mut self, x: &MonitorInputs, dt_ns: u64) -> Option<MonitorId> {
-        if dt_ns != self.dt.0 {
-            self.dt = (dt_ns, dt_ns as f64 * 1e-9);
-        }
-        let dt = self.dt.1;
+        let dt = dt_ns as f64 * 1e-9;
         let omega_o = x.omega_o.filter(|v| v.is_finite());
         let osm = omega_o.map(|w| self.osm_speed.step(w, dt));
         let eps_r = self.eps_r;
@@ -286,9 +278,8 @@ impl MonitorBank {
         // The monitored values in bank order, NaN for a missing one: the bank
         // holds `ALL` and then `ADDED` (see `new`), so position `k` is the
         // monitor whose discriminant is `k` (tested below) and no per-monitor
-        // dispatch on the id is needed; a
-        // missing and a non-finite value are both stale, so NaN stands for
-        // `None` without an `Option` per monitor.
+        // dispatch on the id is needed; a missing and a non-finite value are
+        // both stale, so NaN stands for `None` without an `Option` per monitor.
         let nan = f64::NAN;
         let values: [f64; MAX_MONITORS] = [
             osm.map_or(nan, f64::abs),

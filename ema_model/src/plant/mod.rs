@@ -11,7 +11,7 @@
 //!    spring, load) at the mid positions, and every dissipative torque that
 //!    depends on the shaft's own speed (viscous, sliding friction `[A4]`,
 //!    brake and end-stop damping) trapezoidal and solved exactly
-//!    ([`friction::solve_dissipative`]) — stable through the 0.12 ms output
+//!    ([`SlidingFriction::solve_dissipative`]) — stable through the 0.12 ms output
 //!    friction time constant; the contact damping `ds` couples the shafts and
 //!    is taken at the start-of-step speeds (its `h ds/Jo` is 4e-3);
 //! 3. the second half step of the currents with the new `ωm`.
@@ -38,6 +38,7 @@ pub mod thermal;
 use crate::params::{ModelParams, MotorParams, VoltageHold};
 use crate::trig::{small_rotation, Phasor, PowerTable};
 pub use brakes::Brakes;
+use friction::SlidingFriction;
 pub use loads::Loads;
 pub use pmsm::Currents;
 
@@ -83,8 +84,7 @@ struct Consts {
     nd: f64,
     lambda_m: f64,
     kt: f64,
-    t_sfm: f64,
-    omega_sfm: f64,
+    friction_m: SlidingFriction,
     d_vfm: f64,
     inv_tau: f64,
     theta_o_max2: f64,
@@ -93,8 +93,7 @@ struct Consts {
     d_s: f64,
     half_fp: f64,
     eta: f64,
-    t_sfo: f64,
-    omega_sfo: f64,
+    friction_o: SlidingFriction,
     d_vfo: f64,
     theta_stop: f64,
     k_stop: f64,
@@ -107,14 +106,12 @@ struct Consts {
     /// Quotients of the constants above that the sub-step needs, divided
     /// once here (the same divisions of the same values, so the same
     /// results): `L/(h/2)` [Ω], `(h/2)/Jm`, `h/Jm`, `(h/2)/Jo`, `h/Jo`
-    /// [s/(kg·m²)], `Tsfm/ωsfm`, `Tsfo/ωsfo` [N·m·s/rad].
+    /// [s/(kg·m²)].
     l_hh: f64,
     hh_jm: f64,
     h_jm: f64,
     hh_jo: f64,
     h_jo: f64,
-    sf_ratio_m: f64,
-    sf_ratio_o: f64,
     /// Cogging harmonics.
     cogging: Cogging,
 }
@@ -185,8 +182,7 @@ impl Plant {
             nd: m.pole_pairs as f64,
             lambda_m: m.lambda_m,
             kt: p.kt(),
-            t_sfm: m.t_sfm,
-            omega_sfm: m.omega_sfm,
+            friction_m: SlidingFriction::new(m.t_sfm, m.omega_sfm),
             d_vfm: m.d_vfm,
             inv_tau: 1.0 / d.tau_g,
             theta_o_max2: d.theta_o_max * d.theta_o_max,
@@ -195,8 +191,7 @@ impl Plant {
             d_s: d.d_s,
             half_fp: 0.5 * d.freeplay,
             eta: d.gear_efficiency,
-            t_sfo: d.t_sfo,
-            omega_sfo: d.omega_sfo,
+            friction_o: SlidingFriction::new(d.t_sfo, d.omega_sfo),
             d_vfo: d.d_vfo,
             theta_stop: d.theta_stop,
             k_stop: d.k_stop,
@@ -212,8 +207,6 @@ impl Plant {
             h_jm: h / m.j_m,
             hh_jo: hh / d.j_o,
             h_jo: h / d.j_o,
-            sf_ratio_m: m.t_sfm / m.omega_sfm,
-            sf_ratio_o: d.t_sfo / d.omega_sfo,
         };
         Self {
             c,
@@ -418,9 +411,8 @@ impl Plant {
         let f_m = t_m - t_cog - t_shaft_m - brake_spring;
         let cm = c.d_vfm + c_brake;
         let km = c.hh_jm;
-        let bm = s.omega_m + c.h_jm * f_m
-            - km * (cm * s.omega_m + friction::sliding(s.omega_m, c.t_sfm, c.omega_sfm));
-        let omega_m1 = friction::solve_dissipative(bm, km, cm, c.t_sfm, c.omega_sfm, c.sf_ratio_m);
+        let bm = s.omega_m + c.h_jm * f_m - km * (cm * s.omega_m + c.friction_m.torque(s.omega_m));
+        let omega_m1 = c.friction_m.solve_dissipative(bm, km, cm);
 
         // Output shaft kick.
         let t_ext = t_const + t_harm;
@@ -428,9 +420,8 @@ impl Plant {
         let co = c.d_vfo + if beyond { c.d_stop } else { 0.0 };
         let f_o = t_shaft + t_ext + stop_spring;
         let ko = c.hh_jo;
-        let bo = s.omega_o + c.h_jo * f_o
-            - ko * (co * s.omega_o + friction::sliding(s.omega_o, c.t_sfo, c.omega_sfo));
-        let omega_o1 = friction::solve_dissipative(bo, ko, co, c.t_sfo, c.omega_sfo, c.sf_ratio_o);
+        let bo = s.omega_o + c.h_jo * f_o - ko * (co * s.omega_o + c.friction_o.torque(s.omega_o));
+        let omega_o1 = c.friction_o.solve_dissipative(bo, ko, co);
 
         // Drift to the end positions.
         s.omega_m = omega_m1;
