@@ -199,6 +199,20 @@ mod tests {
     }
 
     #[test]
+    fn power_table_matches_pow() {
+        let z = Phasor::new(0.9173);
+        let bits = PowerTable::bits_for(40);
+        assert_eq!(bits, 6);
+        let t = PowerTable::new(z, bits);
+        for n in 0..(1u32 << bits) {
+            let (a, b) = (t.pow(n), z.pow(n));
+            let tol = 4.0 * (n as f64 + 1.0) * f64::EPSILON;
+            assert!((a.c - b.c).abs() < tol && (a.s - b.s).abs() < tol, "{n}");
+        }
+        assert_eq!(t.pow(0), Phasor { c: 1.0, s: 0.0 });
+    }
+
+    #[test]
     fn round_fast_matches_round_ties_even() {
         for x in [
             -2.5, -1.5, -0.5, 0.49999, 0.5, 1.5, 2.5, 1234.5678, -9.87e10,

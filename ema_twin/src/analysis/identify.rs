@@ -13,9 +13,10 @@
 #[path = "identify/bag.rs"]
 mod bag;
 
-use super::super::offline::{load_config, print_json};
+use super::SensorsArg;
 use crate::cli::Common;
 use crate::offline::OfflineError;
+use crate::offline::{load_config, print_json};
 use crate::plots::{self, Panel, Series as PlotSeries};
 use crate::progress::Progress;
 use ema_analysis::identify::{
@@ -25,17 +26,6 @@ use ema_analysis::identify::{
 use ema_model::params::{ModelParams, SensorProfile};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
-
-/// Sensor errors of the virtual tests.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum SensorsArg {
-    /// No error, no quantisation.
-    Ideal,
-    /// Quantisation at the resolutions (plus any configured bias and noise): the twin's default.
-    Quantised,
-    /// Table 1: quantisation, per-sensor bias within ±accuracy and once-per-turn nonlinearity.
-    Table1,
-}
 
 /// Options of `identify`.
 #[derive(Debug, clap::Args)]
@@ -163,11 +153,7 @@ fn sensor_profile(a: &Args, p: &ModelParams) -> Result<SensorProfile, OfflineErr
     let overridden = keys
         .iter()
         .any(|k| k == "sensors.profile" || k == "sensors");
-    let from_cli = a.sensors.map(|s| match s {
-        SensorsArg::Ideal => SensorProfile::Ideal,
-        SensorsArg::Quantised => SensorProfile::Quantised,
-        SensorsArg::Table1 => SensorProfile::Table1,
-    });
+    let from_cli = a.sensors.map(SensorProfile::from);
     let profile = match from_cli {
         Some(c) if overridden && c != p.sensors.profile => {
             return Err(OfflineError::Option {

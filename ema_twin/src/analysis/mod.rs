@@ -21,6 +21,29 @@ pub mod sweep;
 
 use crate::offline::OfflineError;
 use clap::Subcommand;
+use ema_model::params::SensorProfile;
+
+/// `--sensors` of `identify` and `montecarlo`: the sensor errors of the
+/// virtual tests or samples, as the parameter `sensors.profile`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum SensorsArg {
+    /// No error, no quantisation.
+    Ideal,
+    /// Quantisation at the resolutions (plus any configured bias and noise).
+    Quantised,
+    /// Table 1: quantisation, per-sensor bias within ±accuracy and once-per-turn nonlinearity.
+    Table1,
+}
+
+impl From<SensorsArg> for SensorProfile {
+    fn from(s: SensorsArg) -> Self {
+        match s {
+            SensorsArg::Ideal => SensorProfile::Ideal,
+            SensorsArg::Quantised => SensorProfile::Quantised,
+            SensorsArg::Table1 => SensorProfile::Table1,
+        }
+    }
+}
 
 /// The analysis subcommands (flattened into [`crate::cli::Command`]).
 #[derive(Debug, Subcommand)]

@@ -4,26 +4,15 @@
 //! The wall time and rate are printed on stderr (never in the JSON, which
 //! must be identical however the campaign is split).
 
+use super::SensorsArg;
 use crate::cli::Common;
 use crate::offline::{fmt_opt, load_config, OfflineError};
 use crate::plots::{self, Panel, Series};
 use crate::progress::Progress;
 use ema_analysis::montecarlo::{run_campaign, Histogram, McConfig, McError, McResult, ShardSpec};
-use ema_model::params::SensorProfile;
 use std::path::Path;
 use std::sync::Mutex;
 use std::time::Instant;
-
-/// Sensor profile of the samples.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum SensorsArg {
-    /// No sensor error, no quantisation.
-    Ideal,
-    /// Quantisation only.
-    Quantised,
-    /// Table 1 bias and nonlinearity drawn per sample.
-    Table1,
-}
 
 /// Options of `montecarlo`.
 #[derive(Debug, clap::Args)]
@@ -97,11 +86,7 @@ pub fn run(a: &Args) -> Result<(), OfflineError> {
         hold_time: a.hold_time,
         t_end: a.t_end,
         settle: a.settle,
-        sensors: match a.sensors {
-            SensorsArg::Ideal => SensorProfile::Ideal,
-            SensorsArg::Quantised => SensorProfile::Quantised,
-            SensorsArg::Table1 => SensorProfile::Table1,
-        },
+        sensors: a.sensors.into(),
         osm_variants: a
             .osm_variants
             .split(',')
