@@ -5,7 +5,8 @@
 
 use ema_analysis::identify::rig::{Drive, Rig, RigSetup};
 use ema_analysis::stability::{
-    analyse, current_loop, hold, ses_figures, ses_response, speed_loop, Friction, StabilityReport,
+    analyse, current_loop, hold, ses_figures, ses_response, speed_loop, FrictionTreatment,
+    StabilityReport,
 };
 use ema_model::params::{SensorProfile, SesDeltaUnits};
 use ema_model::ModelParams;
@@ -190,7 +191,7 @@ fn ses_phase_at_the_drivetrain_mode() {
 #[test]
 fn hold_points_and_report() {
     let p = ideal();
-    let t = hold(&p, Friction::Tangent).unwrap();
+    let t = hold(&p, FrictionTreatment::Tangent).unwrap();
     assert_eq!(t.case, "hold");
     assert_eq!(t.margins.len(), 4);
     let r = analyse(&p).unwrap();

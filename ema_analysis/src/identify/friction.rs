@@ -7,6 +7,11 @@
 //! whole equation of motion over `ln ωsf` (separable least squares,
 //! [`super::lsq::minimize_log`]).
 
+/// `sat(x) = max(−1, min(1, x))`: the model's, as the law fitted is the
+/// plant's own [`sliding`].
+pub use ema_model::plant::friction::sat;
+use ema_model::plant::friction::sliding;
+
 /// Identified friction of one shaft.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Friction {
@@ -21,13 +26,8 @@ pub struct Friction {
 impl Friction {
     /// `Tf(ω)` [N·m].
     pub fn torque(&self, omega: f64) -> f64 {
-        self.t_sf * sat(omega / self.omega_sf) + self.d_v * omega
+        sliding(omega, self.t_sf, self.omega_sf) + self.d_v * omega
     }
-}
-
-/// `sat(x) = max(−1, min(1, x))`.
-pub fn sat(x: f64) -> f64 {
-    x.clamp(-1.0, 1.0)
 }
 
 /// The column `sat(ω/ωsf)` for the speeds `omega`.

@@ -13,14 +13,14 @@
 //!   current PIs, no position loop, no SES, no load) at `ωm = ω0`. Turning,
 //!   the motor drags the unloaded output through the shaft (in contact,
 //!   `Ts0` = the output friction at `ω0/τg`); at `ω0 = 0` the shaft is in
-//!   its freeplay and the motor is alone. Friction [`Friction::Sliding`]:
+//!   its freeplay and the motor is alone. Friction [`FrictionTreatment::Sliding`]:
 //!   the Coulomb part is a constant torque (its tangent is 0 beyond the
 //!   Coulomb velocities anyway, 0.1 rad/s motor, 1e-3 rad/s output; at
 //!   `ω0 = 0` the loop's own ~600 rad/s oscillation sweeps through the stick
 //!   band, so its tangent `Tsf/ωsf` would not describe it).
 //! * `hold`: the twin's full COM lane holding `θo = +0.14 rad` under
 //!   `Tstatic = −100 N·m`, from the static equilibrium (cogging tangent at
-//!   `θm0` included), once with each [`Friction`] treatment: `tangent` (the
+//!   `θm0` included), once with each [`FrictionTreatment`]: `tangent` (the
 //!   shafts stay within their stick bands: the output friction's tangent
 //!   `Tsf/ωsf = 500 N·m·s/rad` clamps the output) and `sliding` (the
 //!   Coulomb friction contributes no slope).
@@ -36,7 +36,7 @@ use ema_model::params::{ModelParams, ParamError};
 use ema_model::plant::friction;
 pub use margins::Margins;
 use nalgebra::Complex;
-pub use plant::Friction;
+pub use plant::FrictionTreatment;
 use plant::OperatingPoint;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
@@ -196,7 +196,7 @@ fn point(
     p: &ModelParams,
     case: &'static str,
     op: &OperatingPoint,
-    fr: Friction,
+    fr: FrictionTreatment,
     loops: Loops,
     breaks: &[Break],
 ) -> Point {
@@ -231,14 +231,14 @@ pub fn speed_loop(p: &ModelParams, omega0: f64) -> Result<Point, StabilityError>
         p,
         names::CASE_NAMES[0],
         &op,
-        Friction::Sliding,
+        FrictionTreatment::Sliding,
         Loops::Speed,
         &[Break::Speed, Break::CurrentQ],
     ))
 }
 
 /// The `hold` point with the friction treatment `fr`.
-pub fn hold(p: &ModelParams, fr: Friction) -> Result<Point, StabilityError> {
+pub fn hold(p: &ModelParams, fr: FrictionTreatment) -> Result<Point, StabilityError> {
     p.validate()?;
     let op = hold_operating_point(p, HOLD_THETA_O, HOLD_LOAD);
     let breaks: &[Break] = if p.ses.enabled {
@@ -337,7 +337,7 @@ pub fn analyse(p: &ModelParams) -> Result<StabilityReport, StabilityError> {
     for &w in &SPEED_LOOP_SPEEDS {
         points.push(speed_loop(p, w)?);
     }
-    for fr in Friction::ALL {
+    for fr in FrictionTreatment::ALL {
         points.push(hold(p, fr)?);
     }
     let ses = ses_figures(p);

@@ -7,14 +7,14 @@
 //! `&'static str` from its input, which JSON read at run time cannot give.
 
 use super::closed_loop::Break;
-use super::plant::Friction;
+use super::plant::FrictionTreatment;
 use ema_model::params::SesDeltaUnits;
 use serde::de::Error as _;
 use serde::{Deserialize, Deserializer};
 
 /// A case's name ([`CASE_NAMES`]).
 pub type CaseName = &'static str;
-/// A friction treatment's name ([`Friction::name`]).
+/// A friction treatment's name ([`FrictionTreatment::name`]).
 pub type FrictionName = &'static str;
 /// A loop's name ([`Break::name`]).
 pub type LoopName = &'static str;
@@ -49,9 +49,13 @@ pub fn case<'de, D: Deserializer<'de>>(d: D) -> Result<CaseName, D::Error> {
     one_of(d, "case", CASE_NAMES)
 }
 
-/// Reads a friction treatment's name ([`Friction::name`]).
+/// Reads a friction treatment's name ([`FrictionTreatment::name`]).
 pub fn friction<'de, D: Deserializer<'de>>(d: D) -> Result<FrictionName, D::Error> {
-    one_of(d, "friction treatment", Friction::ALL.map(Friction::name))
+    one_of(
+        d,
+        "friction treatment",
+        FrictionTreatment::ALL.map(FrictionTreatment::name),
+    )
 }
 
 /// Reads a loop's name ([`Break::name`]).

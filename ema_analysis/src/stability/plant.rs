@@ -18,7 +18,7 @@
 //! freeplay, `k_cog = Σ Thd,i n_i cos(n_i θm0 + φ_i)` the cogging torque's
 //! tangent (only at rest: a turning rotor sees cogging as a disturbance at
 //! `n_i ωm`, not a stiffness). `f'` is the friction treatment's slope of
-//! `Tsf sat(ω/ωsf)` `[A4]`, see [`Friction`]. `Φ = e^{Ac Ts}` and
+//! `Tsf sat(ω/ωsf)` `[A4]`, see [`FrictionTreatment`]. `Φ = e^{Ac Ts}` and
 //! `Γ = ∫₀^Ts e^{Ac τ} dτ Bc` come from one exponential of the augmented
 //! matrix `[[Ac, Bc], [0, 0]] Ts`.
 
@@ -28,7 +28,7 @@ use nalgebra::DMatrix;
 /// How the Coulomb part `Tsf sat(ω/ωsf)` of the friction `[A4]` enters the
 /// linearisation.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Friction {
+pub enum FrictionTreatment {
     /// Its tangent at the operating point: `Tsf/ωsf` within the Coulomb
     /// velocity, 0 beyond (a shaft that stays within its stick band).
     Tangent,
@@ -38,22 +38,23 @@ pub enum Friction {
     Sliding,
 }
 
-impl Friction {
+impl FrictionTreatment {
     /// Both treatments, in the order of the `hold` points.
-    pub const ALL: [Friction; 2] = [Friction::Tangent, Friction::Sliding];
+    pub const ALL: [FrictionTreatment; 2] =
+        [FrictionTreatment::Tangent, FrictionTreatment::Sliding];
 
     /// Name used in the JSON (`tangent` | `sliding`).
     pub fn name(self) -> &'static str {
         match self {
-            Friction::Tangent => "tangent",
-            Friction::Sliding => "sliding",
+            FrictionTreatment::Tangent => "tangent",
+            FrictionTreatment::Sliding => "sliding",
         }
     }
 
     /// Slope of `Tsf sat(ω/ωsf)` at `ω0` [N·m·s/rad].
     fn slope(self, omega0: f64, t_sf: f64, omega_sf: f64) -> f64 {
         match self {
-            Friction::Tangent if omega0.abs() < omega_sf => t_sf / omega_sf,
+            FrictionTreatment::Tangent if omega0.abs() < omega_sf => t_sf / omega_sf,
             _ => 0.0,
         }
     }
@@ -106,7 +107,7 @@ pub const OMEGA_O: usize = 5;
 pub fn continuous(
     p: &ModelParams,
     op: &OperatingPoint,
-    friction: Friction,
+    friction: FrictionTreatment,
 ) -> (DMatrix<f64>, DMatrix<f64>) {
     let m = &p.motor;
     let d = &p.drivetrain;
@@ -187,7 +188,11 @@ pub fn discretise(a: &DMatrix<f64>, b: &DMatrix<f64>, ts: f64) -> (DMatrix<f64>,
 }
 
 /// The discrete plant at `op`.
-pub fn discrete(p: &ModelParams, op: &OperatingPoint, friction: Friction) -> DiscretePlant {
+pub fn discrete(
+    p: &ModelParams,
+    op: &OperatingPoint,
+    friction: FrictionTreatment,
+) -> DiscretePlant {
     let (a, b) = continuous(p, op, friction);
     let (phi, gamma) = discretise(&a, &b, p.sim.ts);
     DiscretePlant {

@@ -9,7 +9,7 @@
 //! incomplete sections (so CI notices a missing section).
 //!
 //! Every section reads its runs into the result structs the commands
-//! serialise ([`Run::typed`]) and formats their fields: a field renamed,
+//! serialise ([`CommandRun::typed`]) and formats their fields: a field renamed,
 //! missing or of another type makes that part of the section MISSING,
 //! naming the field, instead of a quiet "—".
 
@@ -69,7 +69,7 @@ pub enum RunError {
 }
 
 /// The outcome of one subprocess.
-pub struct Run {
+pub struct CommandRun {
     /// The command line as shown in the report.
     pub shown: String,
     /// Parsed stdout JSON, or why there is none.
@@ -82,7 +82,7 @@ pub struct Run {
     pub wall: f64,
 }
 
-impl Run {
+impl CommandRun {
     /// The run's JSON read into its result struct `T`: a field renamed,
     /// missing or of another type makes the run a failure whose error names
     /// it (the report then says MISSING), never a quiet "—".
@@ -142,7 +142,7 @@ impl Ctx {
 
     /// Runs `ema_twin ARGS... --json` (plus the common options), parsing
     /// stdout as JSON.
-    pub fn run(&mut self, args: &[&str]) -> Run {
+    pub fn run(&mut self, args: &[&str]) -> CommandRun {
         let mut argv: Vec<String> = args.iter().map(|s| s.to_string()).collect();
         argv.push("--json".into());
         argv.extend(self.common.iter().cloned());
@@ -160,7 +160,7 @@ impl Ctx {
         self.progress
             .set(self.done as f64 / self.total.max(1) as f64);
         match out {
-            Err(e) => Run {
+            Err(e) => CommandRun {
                 shown,
                 out: Err(RunError::Start(e)),
                 stdout: String::new(),
@@ -178,7 +178,7 @@ impl Ctx {
                 } else {
                     serde_json::from_str::<Value>(stdout.trim()).map_err(RunError::NotJson)
                 };
-                Run {
+                CommandRun {
                     shown,
                     out,
                     stdout,
@@ -195,7 +195,7 @@ impl Ctx {
     }
 
     /// Records a failed command in its section, visibly.
-    pub fn fail(&mut self, section: &str, r: &Run) {
+    pub fn fail(&mut self, section: &str, r: &CommandRun) {
         let e = r
             .out
             .as_ref()
@@ -301,8 +301,8 @@ mod tests {
     use ema_analysis::stability::{analyse, StabilityReport};
     use ema_model::ModelParams;
 
-    fn run_of(v: Value) -> Run {
-        Run {
+    fn run_of(v: Value) -> CommandRun {
+        CommandRun {
             shown: "ema_twin stability".into(),
             out: Ok(v),
             stdout: String::new(),

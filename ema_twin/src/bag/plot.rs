@@ -57,7 +57,7 @@ fn ns(t: &Time) -> i64 {
 
 /// The detection of one lane.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Detection {
+pub struct LaneDetection {
     /// The MonitorFlags topic.
     pub topic: String,
     /// `first_monitor` of the first message with `fault_detected`.
@@ -68,7 +68,7 @@ pub struct Detection {
 
 /// The time series of a run, in seconds from the first joint state.
 #[derive(Debug, Default)]
-pub struct Run {
+pub struct RecordedRun {
     /// Joint-state times [s].
     pub t: Vec<f64>,
     /// θo [rad].
@@ -86,7 +86,7 @@ pub struct Run {
     /// Per MonitorFlags topic: (t [s], fault_detected).
     pub flags: BTreeMap<String, Vec<(f64, bool)>>,
     /// Per lane, the first detection.
-    pub detections: Vec<Detection>,
+    pub detections: Vec<LaneDetection>,
 }
 
 fn invalid(path: &Path, reason: impl Into<String>) -> BagCmdError {
@@ -101,7 +101,7 @@ fn joint_index(names: &[String], suffix: &str) -> Option<usize> {
 }
 
 /// Reads the run from `path`.
-pub fn read_run(path: &Path) -> Result<Run, BagCmdError> {
+pub fn read_run(path: &Path) -> Result<RecordedRun, BagCmdError> {
     let bag = BagReader::open(path)?;
     let of_type = |ty: &str| -> Vec<String> {
         bag.topics()
@@ -125,7 +125,7 @@ pub fn read_run(path: &Path) -> Result<Run, BagCmdError> {
     topics.extend(flags.iter().cloned());
 
     // Stamps are kept in ns until the origin is known (the first joint state).
-    let mut run = Run::default();
+    let mut run = RecordedRun::default();
     let mut t0: Option<i64> = None;
     let mut log_offset = 0i64;
     let mut cmd_log: Vec<(i64, f64)> = Vec::new();
@@ -206,7 +206,7 @@ pub fn read_run(path: &Path) -> Result<Run, BagCmdError> {
     }
     for topic in &flags {
         if let Some((monitor, at)) = first.get(topic) {
-            run.detections.push(Detection {
+            run.detections.push(LaneDetection {
                 topic: topic.clone(),
                 monitor: monitor.clone(),
                 t: s(*at),
@@ -217,7 +217,7 @@ pub fn read_run(path: &Path) -> Result<Run, BagCmdError> {
 }
 
 /// The command as a held (staircase) curve over the joint-state times.
-fn held_command(run: &Run) -> Vec<f64> {
+fn held_command(run: &RecordedRun) -> Vec<f64> {
     let mut k = 0;
     let mut current = f64::NAN;
     run.t
@@ -233,7 +233,7 @@ fn held_command(run: &Run) -> Vec<f64> {
 }
 
 /// Draws `run` into `output`.
-pub fn draw(run: &Run, output: &Path, title: &str) -> Result<(), BagCmdError> {
+pub fn draw(run: &RecordedRun, output: &Path, title: &str) -> Result<(), BagCmdError> {
     let plot_err = |e: plots::PlotError| BagCmdError::Io(e.to_string());
     let flag_t: Vec<(String, Vec<f64>, Vec<f64>)> = run
         .flags

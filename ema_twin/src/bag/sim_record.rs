@@ -30,7 +30,7 @@ use super::BagCmdError;
 use crate::config::{NodeParams, TimeMode};
 use crate::output::clock::TimeBase;
 use crate::output::diagnostics::Diagnostics;
-use crate::output::inputs::{Input, InputStats};
+use crate::output::inputs::{CommandInput, CommandStats};
 use crate::output::messages::{self, Templates};
 use crate::output::schedule::{Schedule, TimingStats};
 use crate::output::Snapshot;
@@ -101,7 +101,7 @@ pub struct SimRecorder {
     time: TimeBase,
     templates: Templates,
     diagnostics: Diagnostics,
-    inputs: [RefCell<InputStats>; 2],
+    inputs: [RefCell<CommandStats>; 2],
     error: Option<WriteError>,
 }
 
@@ -173,8 +173,8 @@ impl SimRecorder {
                 ts,
             ),
             inputs: [
-                RefCell::new(InputStats::new(Input::Flap, flap0)),
-                RefCell::new(InputStats::new(Input::Load, load0)),
+                RefCell::new(CommandStats::new(CommandInput::Flap, flap0)),
+                RefCell::new(CommandStats::new(CommandInput::Load, load0)),
             ],
             error: None,
         })

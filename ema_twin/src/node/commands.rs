@@ -4,7 +4,7 @@
 //! Each value goes to the model thread and is applied before the next
 //! control sample; the model refuses a non-finite value, a flap command
 //! beyond `±drivetrain.theta_stop` and a load beyond `±load.extra_max`, and
-//! then keeps the last valid one. Refusals are counted ([`InputStats`],
+//! then keeps the last valid one. Refusals are counted ([`CommandStats`],
 //! shown in `/diagnostics`) and logged once per *burst*: the first refusal
 //! of a burst is a warning; the burst ends with the next accepted value, or
 //! after [`BURST_GAP`](crate::output::inputs::BURST_GAP) without refusals, and its end is logged with the
@@ -20,7 +20,7 @@ use ema_ros::{qos, RosError, RosNode};
 use smol::stream::StreamExt as _;
 
 use super::model::{ModelHandle, Request};
-use crate::output::inputs::{Input, InputStats};
+use crate::output::inputs::{CommandInput, CommandStats};
 use ema_ros::log::{Logger, Throttle};
 
 /// Why a command value was not applied.
@@ -45,8 +45,8 @@ impl Commands {
     pub fn new(ros: &mut RosNode) -> Result<Commands, RosError> {
         let q = qos::reliable(qos::DEFAULT_DEPTH);
         Ok(Commands {
-            flap: ros.subscription::<Float64>(Input::Flap.topic(), &q)?,
-            load: ros.subscription::<Float64>(Input::Load.topic(), &q)?,
+            flap: ros.subscription::<Float64>(CommandInput::Flap.topic(), &q)?,
+            load: ros.subscription::<Float64>(CommandInput::Load.topic(), &q)?,
         })
     }
 
@@ -54,20 +54,20 @@ impl Commands {
     pub async fn run(
         &self,
         model: &ModelHandle,
-        stats: &[RefCell<InputStats>; 2],
+        stats: &[RefCell<CommandStats>; 2],
         logger: &Logger,
     ) {
-        let flap = forward(&self.flap, Input::Flap, model, &stats[0], logger);
-        let load = forward(&self.load, Input::Load, model, &stats[1], logger);
+        let flap = forward(&self.flap, CommandInput::Flap, model, &stats[0], logger);
+        let load = forward(&self.load, CommandInput::Load, model, &stats[1], logger);
         smol::future::zip(flap, load).await;
     }
 }
 
 async fn forward(
     sub: &Subscription<Float64>,
-    input: Input,
+    input: CommandInput,
     model: &ModelHandle,
-    stats: &RefCell<InputStats>,
+    stats: &RefCell<CommandStats>,
     logger: &Logger,
 ) {
     let mut stream = std::pin::pin!(sub.async_stream());
@@ -86,8 +86,8 @@ async fn forward(
             }
         };
         let answer = match input {
-            Input::Flap => model.call(|r| Request::FlapCmd(v, r)).await,
-            Input::Load => model.call(|r| Request::LoadCmd(v, r)).await,
+            CommandInput::Flap => model.call(|r| Request::FlapCmd(v, r)).await,
+            CommandInput::Load => model.call(|r| Request::LoadCmd(v, r)).await,
         };
         match answer {
             Ok(answer) => stats

@@ -49,7 +49,7 @@ use smol::future::FutureExt as _;
 use crate::config::TimeMode;
 use crate::output::clock::TimeBase;
 use crate::output::diagnostics::Diagnostics;
-use crate::output::inputs::{Input, InputStats};
+use crate::output::inputs::{CommandInput, CommandStats};
 use crate::output::messages::Templates;
 use commands::Commands;
 use ema_ros::log::Logger;
@@ -185,8 +185,8 @@ pub fn run(args: &[String]) -> Result<(), NodeError> {
         diagnostics_period: node_params.diagnostics_period,
     };
     let inputs = [
-        RefCell::new(InputStats::new(Input::Flap, twin.flap_cmd())),
-        RefCell::new(InputStats::new(Input::Load, twin.load_extra())),
+        RefCell::new(CommandStats::new(CommandInput::Flap, twin.flap_cmd())),
+        RefCell::new(CommandStats::new(CommandInput::Load, twin.load_extra())),
     ];
     let templates = Templates::new(&node_params.frame_id, &node_params.joint_prefix);
     let (snapshot_tx, snapshot_rx) = smol::channel::bounded(SNAPSHOT_QUEUE);

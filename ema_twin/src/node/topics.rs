@@ -51,7 +51,7 @@ use smol::channel::Receiver;
 
 use crate::output::clock::TimeBase;
 use crate::output::diagnostics::Diagnostics;
-use crate::output::inputs::InputStats;
+use crate::output::inputs::CommandStats;
 use crate::output::messages::{
     currents, fill_currents, fill_joint_state, fill_monitor_flags, fill_temperature, joint_state,
     monitor_flags, temperature, Templates,
@@ -298,7 +298,7 @@ impl Topics {
         snapshots: Receiver<Snapshot>,
         time: TimeBase,
         diagnostics: &mut Diagnostics,
-        inputs: &[RefCell<InputStats>; 2],
+        inputs: &[RefCell<CommandStats>; 2],
         logger: &Logger,
     ) {
         let mut failures = Throttle::new(Duration::from_secs(10));

@@ -50,7 +50,7 @@ use ema_monitor::monitoring::{
 };
 use ema_msgs::std_types::{DiagnosticArray, DiagnosticStatus, Header, Time};
 
-use super::inputs::InputStats;
+use super::inputs::CommandStats;
 use super::schedule::TimingStats;
 use super::Snapshot;
 
@@ -147,7 +147,7 @@ impl Diagnostics {
 
     /// Whether an array is due with snapshot `s` (call for every snapshot
     /// the [`Gate`] forwards).
-    pub fn due(&mut self, s: &Snapshot, inputs: &[RefCell<InputStats>; 2]) -> bool {
+    pub fn due(&mut self, s: &Snapshot, inputs: &[RefCell<CommandStats>; 2]) -> bool {
         let sig = Signature {
             model: ModelSignature::of(s),
             refused: [inputs[0].borrow().refused, inputs[1].borrow().refused],
@@ -165,7 +165,7 @@ impl Diagnostics {
     pub fn build(
         &mut self,
         s: &Snapshot,
-        inputs: &[RefCell<InputStats>; 2],
+        inputs: &[RefCell<CommandStats>; 2],
         stamp: Time,
         stamp_of: impl Fn(i64) -> Time,
     ) -> DiagnosticArray {
@@ -184,7 +184,7 @@ impl Diagnostics {
         }
     }
 
-    fn inputs_status(&self, inputs: &[RefCell<InputStats>; 2]) -> DiagnosticStatus {
+    fn inputs_status(&self, inputs: &[RefCell<CommandStats>; 2]) -> DiagnosticStatus {
         let mut values = Vec::with_capacity(10);
         let mut warnings = Vec::new();
         let mut refused_total = 0;
@@ -298,7 +298,7 @@ impl Diagnostics {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::output::inputs::Input;
+    use crate::output::inputs::CommandInput;
     use ema_model::{ModelParams, Twin};
 
     fn snapshot(twin: &Twin, node_ns: i64, timing: TimingStats) -> Snapshot {
@@ -322,8 +322,8 @@ mod tests {
         let mut twin = Twin::new(ModelParams::default()).unwrap();
         twin.step();
         let inputs = [
-            RefCell::new(InputStats::new(Input::Flap, 0.0)),
-            RefCell::new(InputStats::new(Input::Load, 0.0)),
+            RefCell::new(CommandStats::new(CommandInput::Flap, 0.0)),
+            RefCell::new(CommandStats::new(CommandInput::Load, 0.0)),
         ];
         let mut d = Diagnostics::new("ema_twin", "ema_twin", "realtime", 1.0, 1e-4);
         let mut t = TimingStats::default();

@@ -1,6 +1,6 @@
-//! The command inputs' bookkeeping: which input ([`Input`]: topic, key,
+//! The command inputs' bookkeeping: which input ([`CommandInput`]: topic, key,
 //! unit), why a value was refused ([`Refusal`](crate::node::commands::Refusal)) and the counts the
-//! diagnostics show ([`InputStats`]), with the burst logic of the refusal
+//! diagnostics show ([`CommandStats`]), with the burst logic of the refusal
 //! log (see [`crate::node::commands`]).
 
 use std::time::{Duration, Instant};
@@ -12,44 +12,44 @@ pub const BURST_GAP: Duration = Duration::from_secs(2);
 
 /// Which input.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Input {
+pub enum CommandInput {
     /// `ema/flap_cmd` [rad].
     Flap,
     /// `ema/load_cmd` [N·m].
     Load,
 }
 
-impl Input {
+impl CommandInput {
     /// The topic name (relative).
     pub fn topic(self) -> &'static str {
         match self {
-            Input::Flap => ema_msgs::topics::FLAP_CMD.name,
-            Input::Load => ema_msgs::topics::LOAD_CMD.name,
+            CommandInput::Flap => ema_msgs::topics::FLAP_CMD.name,
+            CommandInput::Load => ema_msgs::topics::LOAD_CMD.name,
         }
     }
 
     /// Short name for diagnostics keys.
     pub fn key(self) -> &'static str {
         match self {
-            Input::Flap => "flap_cmd",
-            Input::Load => "load_cmd",
+            CommandInput::Flap => "flap_cmd",
+            CommandInput::Load => "load_cmd",
         }
     }
 
     /// Unit of the value.
     pub fn unit(self) -> &'static str {
         match self {
-            Input::Flap => "rad",
-            Input::Load => "N·m",
+            CommandInput::Flap => "rad",
+            CommandInput::Load => "N·m",
         }
     }
 }
 
 /// Counters of one input.
 #[derive(Debug, Clone, PartialEq)]
-pub struct InputStats {
+pub struct CommandStats {
     /// Which input.
-    pub input: Input,
+    pub input: CommandInput,
     /// Values accepted.
     pub accepted: u64,
     /// Values refused.
@@ -64,10 +64,10 @@ pub struct InputStats {
     last_refusal_at: Option<Instant>,
 }
 
-impl InputStats {
+impl CommandStats {
     /// Counters of `input`, whose value in force is `initial`.
-    pub fn new(input: Input, initial: f64) -> InputStats {
-        InputStats {
+    pub fn new(input: CommandInput, initial: f64) -> CommandStats {
+        CommandStats {
             input,
             accepted: 0,
             refused: 0,
@@ -151,7 +151,7 @@ mod tests {
     #[test]
     fn refusals_are_counted_and_the_last_valid_value_kept() {
         let logger = Logger::new("t", Level::Fatal);
-        let mut s = InputStats::new(Input::Flap, 0.0);
+        let mut s = CommandStats::new(CommandInput::Flap, 0.0);
         s.record(0.01, &Ok::<(), InputError>(()), &logger);
         for _ in 0..5 {
             s.record(

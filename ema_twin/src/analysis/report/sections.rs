@@ -1,7 +1,7 @@
 //! The sections of `docs/report.md`: each runs its commands through
 //! [`Ctx::run`] and writes the tables, the figures and the assumptions the
 //! results depend on. Every run is read into the result struct its command
-//! prints ([`Run::typed`]), so a renamed or missing field fails the
+//! prints ([`CommandRun::typed`]), so a renamed or missing field fails the
 //! section (MISSING) instead of printing "—". This file: header, the
 //! model-core sections (transients, holds, convergence) and the footer;
 //! [`studies`], [`campaign`] and [`tradeoff`] hold the others.
@@ -15,7 +15,7 @@ pub use campaign::montecarlo;
 pub use studies::{compliance, identify, sweeps};
 pub use tradeoff::tradeoff;
 
-use super::{names, Args, Ctx, Run};
+use super::{names, Args, CommandRun, Ctx};
 use ema_analysis::sweep::SweepResult;
 use ema_model::scenarios::{ConvergeResult, HoldResult, TransientResult};
 use prose::fmt;
@@ -25,7 +25,7 @@ use std::fmt::Write as _;
 pub const COMMANDS: usize = 36;
 
 /// The command line of a run as a code block.
-pub(super) fn cmd_block(ctx: &mut Ctx, r: &Run) {
+pub(super) fn cmd_block(ctx: &mut Ctx, r: &CommandRun) {
     ctx.push(&format!("```\n{}\n```\n\n", r.shown));
 }
 

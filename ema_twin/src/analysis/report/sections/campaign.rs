@@ -2,7 +2,7 @@
 
 use super::cmd_block;
 use super::prose::{counts, fmt};
-use crate::analysis::report::{Ctx, Run};
+use crate::analysis::report::{CommandRun, Ctx};
 use ema_analysis::montecarlo::{McResult, Stats, VariantSummary};
 use std::fmt::Write as _;
 
@@ -73,7 +73,7 @@ pub fn montecarlo(ctx: &mut Ctx) {
 
 /// The §7 campaign's description and table (figures of `m`); the run
 /// time from the command's stderr (`r`).
-fn campaign_text(m: &McResult, r: &Run, link: &str) -> String {
+fn campaign_text(m: &McResult, r: &CommandRun, link: &str) -> String {
     let cfg = &m.campaign.config;
     let mut t = format!(
         "{} random hardovers (`vq`, `vd` uniform in ±28 V at `t_FI = 0`), random harmonic \
