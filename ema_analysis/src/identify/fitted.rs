@@ -9,6 +9,7 @@ use super::inertia::{Kinematics, SMOOTHING};
 use super::series::{derivative, Series};
 use super::shaft::Design;
 use super::Identified;
+use ema_model::plant::pmsm::torque_constant;
 
 /// One run's measured and fitted signal.
 #[derive(Debug, Clone, PartialEq)]
@@ -32,7 +33,7 @@ pub fn fitted(s: &Series, id: &Identified, d: &Design) -> Fitted {
     let n = s.len();
     let nd = d.pole_pairs;
     let (l, r, lam) = (id.l.value, id.r.value, id.lambda_m.value);
-    let kt = 1.5 * nd * lam;
+    let kt = torque_constant(nd, lam);
     let h = s.dt;
     let mut t = Vec::new();
     let mut meas = Vec::new();

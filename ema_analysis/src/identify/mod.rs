@@ -54,6 +54,7 @@ pub use shaft::{DeltaZero, Design};
 use campaign::Run;
 use cogging::Harmonic;
 use ema_model::params::{ModelParams, ParamError};
+use ema_model::plant::pmsm::torque_constant;
 use friction::Friction;
 use rayon::prelude::*;
 use std::sync::Mutex;
@@ -200,7 +201,7 @@ pub fn identify(series: &[Series], prior: &ModelParams) -> Result<Identified, Id
     } else {
         Value::identified(bemf::fit(&t3, nd)?.lambda_m, 3)
     };
-    let kt = 1.5 * nd * lambda_m.value;
+    let kt = torque_constant(nd, lambda_m.value);
 
     // Phase-current offsets from the inverter-off samples (test 3), removed
     // from the closed-loop tests' currents.

@@ -23,6 +23,7 @@
 //! matrix `[[Ac, Bc], [0, 0]] Ts`.
 
 use ema_model::params::ModelParams;
+use ema_model::plant::drivetrain;
 use nalgebra::DMatrix;
 
 /// How the Coulomb part `Tsf sat(ω/ωsf)` of the friction `[A4]` enters the
@@ -141,8 +142,8 @@ pub fn continuous(
     a[(OMEGA_M, THETA_M)] = -k_cog / m.j_m;
     if op.contact {
         let tau = d.tau_g;
-        // Gear efficiency branch as in the plant: motor drives when Ts ωm ≥ 0.
-        let g = if d.gear_efficiency == 1.0 || op.t_shaft * op.omega_m >= 0.0 {
+        // The gear efficiency's branch of the plant (drivetrain::torque_at_motor).
+        let g = if d.gear_efficiency == 1.0 || drivetrain::motor_drives(op.t_shaft, op.omega_m) {
             1.0 / (tau * d.gear_efficiency)
         } else {
             d.gear_efficiency / tau

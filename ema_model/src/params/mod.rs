@@ -72,7 +72,7 @@ impl ModelParams {
 
     /// Motor torque constant `kt = 1.5 nd λm` [N·m/A].
     pub fn kt(&self) -> f64 {
-        1.5 * self.motor.pole_pairs as f64 * self.motor.lambda_m
+        crate::plant::pmsm::torque_constant(self.motor.pole_pairs as f64, self.motor.lambda_m)
     }
 
     /// Drivetrain stiffness `ks(θo) = ksmin + γk (θomax² − θo²)` [N·m/rad],

@@ -53,6 +53,28 @@ pub fn shaft_torque(delta: f64, d_omega: f64, k_s: f64, d_s: f64, half_freeplay:
     }
 }
 
+/// Whether the motor drives the load `[A5]`: `T_sh ωm ≥ 0`, the shaft
+/// torque [N·m] and the motor speed [rad/s] of one sign (or either zero).
+#[inline]
+pub fn motor_drives(t_shaft: f64, omega_m: f64) -> bool {
+    t_shaft * omega_m >= 0.0
+}
+
+/// The shaft torque `T_sh` [N·m] as the motor feels it through the gear of
+/// ratio `τg` and efficiency `η` `[A5]`: `T_sh/(τg η)` when the motor drives
+/// ([`motor_drives`]), `T_sh η/τg` when the load drives it, `T_sh/τg` for
+/// `η = 1`; `inv_tau` is `1/τg`.
+#[inline]
+pub fn torque_at_motor(t_shaft: f64, omega_m: f64, inv_tau: f64, eta: f64) -> f64 {
+    if eta == 1.0 {
+        t_shaft * inv_tau
+    } else if motor_drives(t_shaft, omega_m) {
+        t_shaft * inv_tau / eta
+    } else {
+        t_shaft * inv_tau * eta
+    }
+}
+
 /// End-stop penalty torque `Tstop = −kstop (θo ∓ θstop)` [N·m] `[A6]`
 /// (spring part only; the damping `dstop` is applied implicitly) and whether
 /// the output is beyond a stop.
@@ -79,5 +101,32 @@ mod tests {
         }
         assert_eq!(dead_zone(a, a), 0.0);
         assert!((dead_zone(a + 1e-3, a) - 1e-3).abs() < 1e-15);
+    }
+
+    /// The gear loses power whichever side drives `[A5]`: the motor's
+    /// power `T_m ωm` exceeds the load's `T_sh ωo` (with `ωo = ωm/τg`) when
+    /// it drives (`η T_m ωm = T_sh ωo`), and falls short of it when driven
+    /// (`T_m ωm = η T_sh ωo`).
+    #[test]
+    fn gear_efficiency_loses_power_either_way() {
+        let (tau, eta) = (80.0, 0.9);
+        let inv_tau = 1.0 / tau;
+        for (t_sh, omega_m) in [
+            (50.0, 100.0),
+            (-50.0, -100.0),
+            (50.0, -100.0),
+            (-50.0, 100.0),
+        ] {
+            let t_m = torque_at_motor(t_sh, omega_m, inv_tau, eta);
+            let (p_motor, p_load) = (t_m * omega_m, t_sh * omega_m * inv_tau);
+            if motor_drives(t_sh, omega_m) {
+                assert!((p_motor * eta - p_load).abs() < 1e-9 * p_load.abs());
+            } else {
+                assert!((p_motor - p_load * eta).abs() < 1e-9 * p_load.abs());
+                assert!(p_motor.abs() < p_load.abs());
+            }
+            assert_eq!(torque_at_motor(t_sh, omega_m, inv_tau, 1.0), t_sh * inv_tau);
+        }
+        assert!(motor_drives(50.0, 0.0) && motor_drives(0.0, -3.0));
     }
 }

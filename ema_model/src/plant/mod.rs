@@ -389,13 +389,7 @@ impl Plant {
             c.half_fp,
         );
         // Gear efficiency [A5]: more torque at the motor when it drives.
-        let t_shaft_m = if c.eta == 1.0 {
-            t_shaft * c.inv_tau
-        } else if t_shaft * s.omega_m >= 0.0 {
-            t_shaft * c.inv_tau / c.eta
-        } else {
-            t_shaft * c.inv_tau * c.eta
-        };
+        let t_shaft_m = drivetrain::torque_at_motor(t_shaft, s.omega_m, c.inv_tau, c.eta);
 
         // Motor shaft kick.
         let t_cog = if c.cogging.terms.is_empty() {

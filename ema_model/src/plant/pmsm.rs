@@ -6,6 +6,14 @@
 //! Tm       = 1.5 nd λm iq
 //! ```
 
+/// Torque constant `kt = 1.5 nd λm` [N·m/A] of `Tm = kt iq`, with `nd`
+/// pole pairs and the magnet flux linkage `λm` [Wb] (amplitude-invariant
+/// dq transform).
+#[inline]
+pub fn torque_constant(pole_pairs: f64, lambda_m: f64) -> f64 {
+    1.5 * pole_pairs * lambda_m
+}
+
 /// dq currents [A].
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Currents {
