@@ -8,7 +8,7 @@
 //! (paired comparison). Every sample's randomness comes from
 //! `(seed, domain, index)` only ([`draws`]), so the campaign splits into
 //! disjoint deterministic shards (`K/N`: contiguous index blocks) whose
-//! [`merge`] is bit-identical to the unsharded run.
+//! [`merge()`] is bit-identical to the unsharded run.
 //!
 //! * transient: docs/model-spec.md §7.3 from a *settled hold* at `scenario.theta_o`
 //!   (`settle` s of the nominal loaded hold with the monitors running and

@@ -5,7 +5,7 @@
 //! the parameter files the nodes ship (`ema_twin/config/default.yaml`) are
 //! tested equal to them. Every source of values (parameter-file sections,
 //! `-p name:=value`) arrives as flat `(dotted name, value)` pairs that
-//! [`ModelParams::from_flat`] lays over the defaults (see [`flat`]), with
+//! [`ModelParams::from_flat`] lays over the defaults (see `params/flat.rs`), with
 //! serde and `deny_unknown_fields`, so an unknown name or a wrong type fails
 //! with the dotted name; [`ModelParams::validate`] then checks every range.
 //! SI units throughout (rad, rad/s, N·m, A, V, s, °C).

@@ -29,15 +29,17 @@
 //! rotations ([`crate::trig::small_rotation`], no `sin_cos`).
 
 pub mod brakes;
+pub mod cogging;
 pub mod drivetrain;
 pub mod friction;
 pub mod loads;
 pub mod pmsm;
 pub mod thermal;
 
-use crate::params::{ModelParams, MotorParams, VoltageHold};
-use crate::trig::{small_rotation, Phasor, PowerTable};
+use crate::params::{ModelParams, VoltageHold};
+use crate::trig::{small_rotation, Phasor};
 pub use brakes::Brakes;
+use cogging::Cogging;
 use friction::SlidingFriction;
 pub use loads::Loads;
 pub use pmsm::Currents;
@@ -392,7 +394,7 @@ impl Plant {
         let t_shaft_m = drivetrain::torque_at_motor(t_shaft, s.omega_m, c.inv_tau, c.eta);
 
         // Motor shaft kick.
-        let t_cog = if c.cogging.terms.is_empty() {
+        let t_cog = if c.cogging.is_empty() {
             0.0
         } else {
             c.cogging.torque(z_m0.rotated(thm - theta_m0))
@@ -435,47 +437,6 @@ impl Plant {
         let z2 = z_hold * small_rotation(-nd * ((thm - theta_s) + 0.5 * hh * omega_m1));
         self.electrical(input, r, z2);
         z_hold * small_rotation(-nd * (self.state.theta_m - theta_s))
-    }
-}
-
-/// Cogging / torque disturbance `Tcog = Σ A_i sin(n_i θ + φ_i)` `[A3]`.
-#[derive(Debug, Clone)]
-struct Cogging {
-    /// (amplitude, index, e^{jφ} or None for φ = 0).
-    terms: Vec<(f64, u32, Option<Phasor>)>,
-    bits: u32,
-}
-
-impl Cogging {
-    fn new(m: &MotorParams) -> Self {
-        let terms: Vec<(f64, u32, Option<Phasor>)> = (0..m.cogging_amplitudes.len())
-            .filter(|&i| m.cogging_amplitudes[i] != 0.0)
-            .map(|i| {
-                let ph = m.cogging_phases[i];
-                let z = (ph != 0.0).then(|| Phasor::new(ph));
-                (m.cogging_amplitudes[i], m.cogging_indices[i], z)
-            })
-            .collect();
-        let max = terms.iter().map(|t| t.1).max().unwrap_or(0);
-        Self {
-            terms,
-            bits: PowerTable::bits_for(max),
-        }
-    }
-
-    /// `Tcog` [N·m] from `z = e^{jθm}`.
-    #[inline]
-    fn torque(&self, z: Phasor) -> f64 {
-        let table = PowerTable::new(z, self.bits);
-        let mut sum = 0.0;
-        for &(a, n, ph) in &self.terms {
-            let zn = table.pow(n);
-            sum += a * match ph {
-                Some(ph) => (zn * ph).s,
-                None => zn.s,
-            };
-        }
-        sum
     }
 }
 
