@@ -2,7 +2,7 @@
 //! used to start runs "from the equilibrium there" (§7.3).
 
 use crate::params::ModelParams;
-use crate::plant::{drivetrain, Currents, PlantState};
+use crate::plant::{cogging, drivetrain, thermal, Currents, PlantState};
 
 /// The equilibrium and the loop values that hold it.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -37,14 +37,9 @@ pub fn static_equilibrium(p: &ModelParams, theta_o: f64, t_static: f64) -> Equil
     debug_assert!(drivetrain::dead_zone(delta, half) * k_s - t_shaft < 1e-9);
     let theta_m = d.tau_g * (theta_o + delta);
     let m = &p.motor;
-    let t_cog: f64 = (0..m.cogging_amplitudes.len())
-        .map(|i| {
-            m.cogging_amplitudes[i]
-                * (m.cogging_indices[i] as f64 * theta_m + m.cogging_phases[i]).sin()
-        })
-        .sum();
+    let t_cog = cogging::torque_direct(m, theta_m);
     let iq = (t_shaft / d.tau_g + t_cog) / p.kt();
-    let r = m.r * (1.0 + m.r_temp_coeff * (p.thermal.t_init - 20.0));
+    let r = thermal::resistance(m.r, m.r_temp_coeff, p.thermal.t_init);
     Equilibrium {
         state: PlantState {
             i: Currents { id: 0.0, iq },

@@ -33,7 +33,7 @@ pub mod plant;
 use closed_loop::{assemble, Break, Loops};
 use ema_model::equilibrium::static_equilibrium;
 use ema_model::params::{ModelParams, ParamError};
-use ema_model::plant::friction;
+use ema_model::plant::{friction, thermal};
 pub use margins::Margins;
 use nalgebra::Complex;
 pub use plant::FrictionTreatment;
@@ -254,7 +254,7 @@ pub fn hold(p: &ModelParams, fr: FrictionTreatment) -> Result<Point, StabilityEr
 pub fn current_loop(p: &ModelParams, f: f64) -> CurrentLoop {
     let ts = p.sim.ts;
     let m = &p.motor;
-    let r = m.r * (1.0 + m.r_temp_coeff * (p.thermal.t_init - 20.0));
+    let r = thermal::resistance(m.r, m.r_temp_coeff, p.thermal.t_init);
     let phi = (-r * ts / m.l).exp();
     let gam = (1.0 - phi) / r;
     let (kp, ki) = (p.control.current.kp, p.control.current.ki);

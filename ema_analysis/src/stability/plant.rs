@@ -23,7 +23,7 @@
 //! matrix `[[Ac, Bc], [0, 0]] Ts`.
 
 use ema_model::params::ModelParams;
-use ema_model::plant::drivetrain;
+use ema_model::plant::{drivetrain, thermal};
 use nalgebra::DMatrix;
 
 /// How the Coulomb part `Tsf sat(ω/ωsf)` of the friction `[A4]` enters the
@@ -115,7 +115,7 @@ pub fn continuous(
     let n = if op.contact { 6 } else { 4 };
     let mut a = DMatrix::zeros(n, n);
     let mut b = DMatrix::zeros(n, 3);
-    let r = m.r * (1.0 + m.r_temp_coeff * (p.thermal.t_init - 20.0));
+    let r = thermal::resistance(m.r, m.r_temp_coeff, p.thermal.t_init);
     let (l, nd, w0) = (m.l, m.pole_pairs as f64, op.omega_m);
     a[(ID, ID)] = -r / l;
     a[(ID, IQ)] = nd * w0;

@@ -10,6 +10,18 @@
 use crate::params::MotorParams;
 use crate::trig::{Phasor, PowerTable};
 
+/// `Tcog(θm)` [N·m] at the motor angle `theta_m` [rad] summed term by term
+/// with one `sin` per harmonic: the definition, for one-off evaluations
+/// (the static equilibrium); the plant's step uses [`Cogging::torque`].
+pub fn torque_direct(m: &MotorParams, theta_m: f64) -> f64 {
+    (0..m.cogging_amplitudes.len())
+        .map(|i| {
+            m.cogging_amplitudes[i]
+                * (m.cogging_indices[i] as f64 * theta_m + m.cogging_phases[i]).sin()
+        })
+        .sum()
+}
+
 /// The cogging harmonics of one motor, ready to evaluate.
 #[derive(Debug, Clone)]
 pub struct Cogging {
@@ -57,5 +69,29 @@ impl Cogging {
             };
         }
         sum
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The phasor evaluation equals the definition, phases and a zero
+    /// amplitude included.
+    #[test]
+    fn phasor_powers_match_the_definition() {
+        let mut m = MotorParams::default();
+        m.cogging_amplitudes = vec![0.02, 0.0, 0.005];
+        m.cogging_indices = vec![24, 12, 48];
+        m.cogging_phases = vec![0.7, 1.0, -2.1];
+        let c = Cogging::new(&m);
+        assert!(!c.is_empty());
+        for k in 0..1000 {
+            let th = -60.0 + 0.1237 * k as f64;
+            let d = torque_direct(&m, th);
+            assert!((c.torque(Phasor::new(th)) - d).abs() < 1e-13, "{th}");
+        }
+        m.cogging_amplitudes = vec![0.0; 3];
+        assert!(Cogging::new(&m).is_empty());
     }
 }

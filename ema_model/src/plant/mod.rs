@@ -273,7 +273,7 @@ impl Plant {
     /// Phase resistance at the current temperature `R(T)` [Ω] `[A9]`.
     #[inline]
     pub fn resistance(&self) -> f64 {
-        self.c.r20 * (1.0 + self.c.r_temp_coeff * (self.state.temperature - 20.0))
+        thermal::resistance(self.c.r20, self.c.r_temp_coeff, self.state.temperature)
     }
 
     /// Cogging torque `Σ Thd_i sin(nhd_i θm + φ_i)` [N·m] `[A3]`, from one

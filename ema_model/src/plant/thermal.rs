@@ -1,4 +1,16 @@
-//! Stator thermal model `[A9]`: `Cth dT/dt = 1.5 R |i|² − (T − Tamb)/Rth`.
+//! Stator thermal model `[A9]`: `Cth dT/dt = 1.5 R(T) |i|² − (T − Tamb)/Rth`,
+//! with the phase resistance `R(T) = R20 (1 + α (T − 20 °C))`.
+
+/// Reference temperature of the phase resistance `R20` [°C].
+pub const R_REFERENCE_TEMPERATURE: f64 = 20.0;
+
+/// Phase resistance `R(T) = R20 (1 + α (T − 20 °C))` [Ω] at the stator
+/// temperature `temperature` [°C], from `R20` [Ω] (`motor.r`) and the
+/// temperature coefficient `α` [1/K] (`motor.r_temp_coeff`) `[A9]`.
+#[inline]
+pub fn resistance(r_20: f64, alpha: f64, temperature: f64) -> f64 {
+    r_20 * (1.0 + alpha * (temperature - R_REFERENCE_TEMPERATURE))
+}
 
 /// Exact update of the first-order thermal model over `dt` with the copper
 /// loss `p_cu` [W] held constant: `T₁ = T∞ + (T₀ − T∞) e^{−dt/(Rth Cth)}`,
