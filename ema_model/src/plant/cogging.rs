@@ -80,10 +80,12 @@ mod tests {
     /// amplitude included.
     #[test]
     fn phasor_powers_match_the_definition() {
-        let mut m = MotorParams::default();
-        m.cogging_amplitudes = vec![0.02, 0.0, 0.005];
-        m.cogging_indices = vec![24, 12, 48];
-        m.cogging_phases = vec![0.7, 1.0, -2.1];
+        let mut m = MotorParams {
+            cogging_amplitudes: vec![0.02, 0.0, 0.005],
+            cogging_indices: vec![24, 12, 48],
+            cogging_phases: vec![0.7, 1.0, -2.1],
+            ..MotorParams::default()
+        };
         let c = Cogging::new(&m);
         assert!(!c.is_empty());
         for k in 0..1000 {
