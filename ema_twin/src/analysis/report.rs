@@ -189,6 +189,26 @@ impl Ctx {
         }
     }
 
+    /// [`Ctx::run`] of `args`, its command line shown, its JSON read into
+    /// the result struct `T` ([`CommandRun::typed`]); a failure is recorded
+    /// in `section` ([`Ctx::fail`], MISSING) and gives `None`. The run comes
+    /// back with `T` for its wall time and stderr.
+    pub fn run_typed<T: serde::de::DeserializeOwned>(
+        &mut self,
+        section: &str,
+        args: &[&str],
+    ) -> Option<(T, CommandRun)> {
+        let mut r = self.run(args);
+        sections::cmd_block(self, &r);
+        match r.typed::<T>() {
+            Some(t) => Some((t, r)),
+            None => {
+                self.fail(section, &r);
+                None
+            }
+        }
+    }
+
     /// Appends markdown.
     pub fn push(&mut self, s: &str) {
         self.md.push_str(s);

@@ -260,10 +260,9 @@ fn holds(ctx: &mut Ctx) {
 fn convergence(ctx: &mut Ctx) {
     ctx.push("## 3. Step-size convergence (model-spec.md §8)\n\n");
     let max_n = if ctx.quick { "2" } else { "8" };
-    let mut r = ctx.run(&["converge", "--max-substeps", max_n]);
-    cmd_block(ctx, &r);
-    let Some(c) = r.typed::<ConvergeResult>() else {
-        ctx.fail("convergence", &r);
+    let Some((c, _)) =
+        ctx.run_typed::<ConvergeResult>("convergence", &["converge", "--max-substeps", max_n])
+    else {
         return;
     };
     let mut t = String::from("| N | h [s] | t_FD [ms] | dev@t_FC [mrad] | dev max [mrad] | peak ωm [rad/s] | max rel. change vs h/2 |\n|---|---|---|---|---|---|---|\n");

@@ -1,6 +1,5 @@
 //! Report section: the Monte Carlo campaign and the CLI-level shard check.
 
-use super::cmd_block;
 use super::prose::{counts, fmt};
 use crate::analysis::report::{CommandRun, Ctx};
 use ema_analysis::montecarlo::{McResult, Stats, VariantSummary};
@@ -12,15 +11,24 @@ fn st(s: Option<&Stats>, q: fn(&Stats) -> f64) -> String {
     fmt(s.map(q), 1e3, 1)
 }
 
-/// The §7 table's row of one variant.
-fn summary_row(s: &VariantSummary) -> String {
+/// The cells both §7 tables open a variant's row with: OSM variant,
+/// detected, missed, missed with a hazardous deviation, first monitors.
+fn detection_cells(s: &VariantSummary) -> String {
     format!(
-        "| {} | {} | {} | {} | {} | {} / {} / {} / {} | {} / {} / {} | {} / {} | {} |",
+        "{} | {} | {} | {} | {}",
         s.osm,
         s.detected,
         s.missed,
         s.missed_hazardous,
-        counts(&s.first_monitor),
+        counts(&s.first_monitor)
+    )
+}
+
+/// The §7 table's row of one variant.
+fn summary_row(s: &VariantSummary) -> String {
+    format!(
+        "| {} | {} / {} / {} / {} | {} / {} / {} | {} / {} | {} |",
+        detection_cells(s),
         st(s.t_fd.as_ref(), |x| x.p05),
         st(s.t_fd.as_ref(), |x| x.p50),
         st(s.t_fd.as_ref(), |x| x.p95),
@@ -40,7 +48,7 @@ pub fn montecarlo(ctx: &mut Ctx) {
     let n = ctx.mc_n.to_string();
     let (holds, hold_time) = if ctx.quick { ("6", "5") } else { ("20", "10") };
     let (path, link) = ctx.fig("montecarlo.png");
-    let mut r = ctx.run(&[
+    let args = [
         "montecarlo",
         &n,
         "--seed",
@@ -51,11 +59,9 @@ pub fn montecarlo(ctx: &mut Ctx) {
         hold_time,
         "--plot",
         &path,
-    ]);
-    cmd_block(ctx, &r);
-    match r.typed::<McResult>() {
-        Some(m) => ctx.push(&campaign_text(&m, &r, &link)),
-        None => ctx.fail("montecarlo", &r),
+    ];
+    if let Some((m, r)) = ctx.run_typed::<McResult>("montecarlo", &args) {
+        ctx.push(&campaign_text(&m, &r, &link));
     }
     long_window(ctx, &n);
     ctx.push(
@@ -110,7 +116,7 @@ fn campaign_text(m: &McResult, r: &CommandRun, link: &str) -> String {
 /// The longer observation window (no holds, `t_end` = 1 s) on `n` transients.
 fn long_window(ctx: &mut Ctx, n: &str) {
     ctx.push("Longer observation window (are the missed detections only late?):\n\n");
-    let mut r = ctx.run(&[
+    let args = [
         "montecarlo",
         n,
         "--seed",
@@ -119,31 +125,24 @@ fn long_window(ctx: &mut Ctx, n: &str) {
         "0",
         "--t-end",
         "1",
-    ]);
-    cmd_block(ctx, &r);
-    match r.typed::<McResult>() {
-        Some(m) => {
-            let mut t = String::from(
-                "| OSM | detected | missed | missed with dev max > threshold | first monitor | t_FD p95 / max [ms] |\n|---|---|---|---|---|---|\n",
-            );
-            for s in &m.summary {
-                let _ = writeln!(
-                    t,
-                    "| {} | {} | {} | {} | {} | {} / {} |",
-                    s.osm,
-                    s.detected,
-                    s.missed,
-                    s.missed_hazardous,
-                    counts(&s.first_monitor),
-                    st(s.t_fd.as_ref(), |x| x.p95),
-                    st(s.t_fd.as_ref(), |x| x.max),
-                );
-            }
-            t.push('\n');
-            ctx.push(&t);
-        }
-        None => ctx.fail("montecarlo", &r),
+    ];
+    let Some((m, _)) = ctx.run_typed::<McResult>("montecarlo", &args) else {
+        return;
+    };
+    let mut t = String::from(
+        "| OSM | detected | missed | missed with dev max > threshold | first monitor | t_FD p95 / max [ms] |\n|---|---|---|---|---|---|\n",
+    );
+    for s in &m.summary {
+        let _ = writeln!(
+            t,
+            "| {} | {} / {} |",
+            detection_cells(s),
+            st(s.t_fd.as_ref(), |x| x.p95),
+            st(s.t_fd.as_ref(), |x| x.max),
+        );
     }
+    t.push('\n');
+    ctx.push(&t);
 }
 
 fn shard_check(ctx: &mut Ctx) {

@@ -1,7 +1,6 @@
 //! Report sections: identification, compliance and the transient sweeps,
 //! each run read into the result struct its command prints.
 
-use super::cmd_block;
 use super::prose::{self, fmt};
 use crate::analysis::report::{names, Ctx};
 use ema_analysis::compliance::ComplianceResult;
@@ -34,11 +33,9 @@ pub fn identify(ctx: &mut Ctx) {
     ctx.push("## 4. Virtual identification (the paper's §2.3 tests 1–5 and test 6 of ours)\n\n");
     for sensors in ["ideal", "quantised", "table1"] {
         let (path, link) = ctx.fig(&format!("identify_{sensors}.png"));
-        let mut r = ctx.run(&["identify", "--sensors", sensors, "--plot", &path]);
         let _ = write!(ctx.md, "Sensors `{sensors}`:\n\n");
-        cmd_block(ctx, &r);
-        let Some(id) = r.typed::<IdentifyResult>() else {
-            ctx.fail("identify", &r);
+        let args = ["identify", "--sensors", sensors, "--plot", &path];
+        let Some((id, _)) = ctx.run_typed::<IdentifyResult>("identify", &args) else {
             continue;
         };
         let mut t = String::from(
@@ -115,7 +112,7 @@ pub fn compliance(ctx: &mut Ctx) {
     let pts = if ctx.quick { "24" } else { "40" };
     let (bode, bode_l) = ctx.fig("compliance_bode.png");
     let (rej, rej_l) = ctx.fig("compliance_rejection.png");
-    let mut r = ctx.run(&[
+    let args = [
         "compliance",
         "--amplitude",
         "10",
@@ -125,12 +122,12 @@ pub fn compliance(ctx: &mut Ctx) {
         &bode,
         "--rejection-plot",
         &rej,
-    ]);
-    cmd_block(ctx, &r);
-    let runs_10 = r.typed::<ComplianceResult>();
-    match &runs_10 {
-        Some(c) => ctx.push(&compliance_tables(c, &bode_l, &rej_l)),
-        None => ctx.fail("compliance", &r),
+    ];
+    let runs_10 = ctx
+        .run_typed::<ComplianceResult>("compliance", &args)
+        .map(|(c, _)| c);
+    if let Some(c) = &runs_10 {
+        ctx.push(&compliance_tables(c, &bode_l, &rej_l));
     }
     let (mr, mr_l) = ctx.fig("compliance_bode_motor_rad.png");
     let amp_runs = amplitude_runs(ctx, pts, &mr);
@@ -272,12 +269,7 @@ fn sweep_table(ctx: &mut Ctx, section: &str, args: &[&str], fig: &str) -> Option
     let (path, link) = ctx.fig(&format!("{fig}.png"));
     let mut a: Vec<&str> = args.to_vec();
     a.extend_from_slice(&["--plot", &path]);
-    let mut r = ctx.run(&a);
-    cmd_block(ctx, &r);
-    let Some(s) = r.typed::<SweepResult>() else {
-        ctx.fail(section, &r);
-        return None;
-    };
+    let (s, _) = ctx.run_typed::<SweepResult>(section, &a)?;
     let mut t = format!(
         "| {} | t_FD [ms] | first | dev@t_FD [mrad] | dev@t_FC [mrad] | dev max [mrad] | peak ωm [rad/s] | peak iq [A] | peak \\|i\\| [A] |\n|---|---|---|---|---|---|---|---|---|\n",
         s.param

@@ -3,7 +3,6 @@
 //! main knob (the threshold `V_d` of the d-axis command monitor `[A24]`,
 //! the monitor that confirms first), on one paired campaign.
 
-use super::cmd_block;
 use super::prose::{counts, fmt};
 use crate::analysis::report::Ctx;
 use crate::plots::{self, Panel, Series};
@@ -41,7 +40,7 @@ pub fn tradeoff(ctx: &mut Ctx) {
     let n = ctx.mc_n.to_string();
     let holds = if ctx.quick { "10" } else { "40" };
     let vars = variants();
-    let mut r = ctx.run(&[
+    let args = [
         "montecarlo",
         &n,
         "--seed",
@@ -52,10 +51,8 @@ pub fn tradeoff(ctx: &mut Ctx) {
         holds,
         "--osm-variants",
         &vars,
-    ]);
-    cmd_block(ctx, &r);
-    let Some(m) = r.typed::<McResult>() else {
-        ctx.fail("trade-off", &r);
+    ];
+    let Some((m, _)) = ctx.run_typed::<McResult>("trade-off", &args) else {
         return;
     };
     let summary = &m.summary;
