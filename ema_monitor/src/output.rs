@@ -23,7 +23,7 @@
 //! * `<node>: detection`: ERROR once a fault is confirmed, naming the first
 //!   monitor and `fault_detected_stamp [s]`; OK otherwise.
 
-use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
+use std::time::{Instant, SystemTime, UNIX_EPOCH};
 
 use ema_ros::cadence::Cadence;
 
@@ -35,11 +35,9 @@ use ema_msgs::std_types::{DiagnosticArray, DiagnosticStatus, Header, Time};
 
 use crate::checks::{Checks, Input};
 
-/// Least wall time between two arrays sent on a change.
-pub const HOLDOFF: Duration = Duration::from_millis(20);
-
-/// [`HOLDOFF`] in nanoseconds, for the [`Cadence`].
-const HOLDOFF_NS: i64 = HOLDOFF.as_nanos() as i64;
+/// Least wall time between two arrays sent on a change: the suite's.
+pub use ema_ros::cadence::HOLDOFF;
+use ema_ros::cadence::HOLDOFF_NS;
 
 fn wall_now() -> Time {
     let d = SystemTime::now()

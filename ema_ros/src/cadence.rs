@@ -18,6 +18,13 @@
 //! time for the twin, the wall clock for the monitor); a clock that steps
 //! back makes the next array due at once.
 
+/// The suite's hold-off between two arrays sent on a change (20 ms): a
+/// symptom flickering at the 10 kHz model rate adds at most 50 arrays/s.
+pub const HOLDOFF: std::time::Duration = std::time::Duration::from_millis(20);
+
+/// [`HOLDOFF`] in nanoseconds, as [`Cadence::new`] takes it.
+pub const HOLDOFF_NS: i64 = HOLDOFF.as_nanos() as i64;
+
 /// The publish decision of one `diagnostics` stream (see the module doc).
 #[derive(Debug, Clone)]
 pub struct Cadence<S> {

@@ -54,8 +54,9 @@ use super::inputs::CommandStats;
 use super::schedule::TimingStats;
 use super::Snapshot;
 
-/// Least node time between two arrays sent on a change [ns] (20 ms).
-pub const HOLDOFF_NS: i64 = 20_000_000;
+/// Least node time between two arrays sent on a change [ns]: the suite's
+/// 20 ms, as the monitor node's.
+pub use ema_ros::cadence::HOLDOFF_NS;
 
 /// The model's part of what a change is detected on.
 #[derive(Debug, Clone, Copy, PartialEq)]
