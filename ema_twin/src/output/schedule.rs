@@ -32,9 +32,11 @@ impl Schedule {
 }
 
 /// Bins per octave of [`LatenessHistogram`].
-const BINS_PER_OCTAVE: f64 = 4.0;
-/// Bins of [`LatenessHistogram`]: 1 µs · 2^(i/4), up to 2^20 µs ≈ 1 s.
-pub const LATENESS_BINS: usize = 81;
+const BINS_PER_OCTAVE: usize = 4;
+/// Octaves above 1 µs that [`LatenessHistogram`] resolves: up to 2^20 µs ≈ 1 s.
+const OCTAVES: usize = 20;
+/// Bins of [`LatenessHistogram`]: 1 µs · 2^(i/4) for `i` up to 4 · 20.
+pub const LATENESS_BINS: usize = OCTAVES * BINS_PER_OCTAVE + 1;
 
 /// Counts of publish lateness in logarithmic bins (4 per octave, ±9 % of
 /// the value): bin 0 holds ≤ 1 µs, bin `i` holds (2^((i−1)/4), 2^(i/4)] µs,
@@ -56,7 +58,7 @@ impl Default for LatenessHistogram {
 impl LatenessHistogram {
     /// Upper edge of bin `i` [s].
     fn edge_s(i: usize) -> f64 {
-        1e-6 * (i as f64 / BINS_PER_OCTAVE).exp2()
+        1e-6 * (i as f64 / BINS_PER_OCTAVE as f64).exp2()
     }
 
     /// Counts one lateness `late_s` [s] (negative counts as 0).
@@ -65,7 +67,7 @@ impl LatenessHistogram {
         let i = if us <= 1.0 {
             0
         } else {
-            ((us.log2() * BINS_PER_OCTAVE).ceil() as usize).min(LATENESS_BINS - 1)
+            ((us.log2() * BINS_PER_OCTAVE as f64).ceil() as usize).min(LATENESS_BINS - 1)
         };
         self.counts[i] = self.counts[i].saturating_add(1);
     }
