@@ -3,7 +3,7 @@
 
 use super::{Identified, Value};
 use ema_model::params::ModelParams;
-use serde::de::Error as _;
+use ema_model::scenarios::names::static_name;
 use serde::{Deserialize, Deserializer, Serialize};
 
 /// A parameter's name (one of [`PARAMETER_NAMES`]). A named type on
@@ -53,11 +53,7 @@ pub struct ParamRow {
 
 /// Reads a parameter name (one of [`PARAMETER_NAMES`]).
 fn parameter_name<'de, D: Deserializer<'de>>(d: D) -> Result<ParameterName, D::Error> {
-    let name = String::deserialize(d)?;
-    PARAMETER_NAMES
-        .into_iter()
-        .find(|n| *n == name)
-        .ok_or_else(|| D::Error::custom(format!("unknown parameter `{name}`")))
+    static_name("parameter", &String::deserialize(d)?, PARAMETER_NAMES)
 }
 
 /// Reads an f64 that JSON may hold as `null` (serde_json writes a

@@ -9,7 +9,7 @@
 use super::closed_loop::Break;
 use super::plant::FrictionTreatment;
 use ema_model::params::SesDeltaUnits;
-use serde::de::Error as _;
+use ema_model::scenarios::names::static_name;
 use serde::{Deserialize, Deserializer};
 
 /// A case's name ([`CASE_NAMES`]).
@@ -37,11 +37,7 @@ fn one_of<'de, D: Deserializer<'de>>(
     what: &str,
     names: impl IntoIterator<Item = &'static str>,
 ) -> Result<&'static str, D::Error> {
-    let name = String::deserialize(d)?;
-    names
-        .into_iter()
-        .find(|n| *n == name)
-        .ok_or_else(|| D::Error::custom(format!("unknown {what} `{name}`")))
+    static_name(what, &String::deserialize(d)?, names)
 }
 
 /// Reads a case name (one of [`CASE_NAMES`]).

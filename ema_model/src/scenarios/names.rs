@@ -9,7 +9,6 @@
 //! `&'static str` from its input, which JSON read at run time cannot give.
 
 use crate::mon::MonitorId;
-use serde::de::Error as _;
 use serde::{Deserialize, Deserializer};
 
 /// A monitor's name (`over_speed`, …), as [`MonitorId::name`] gives it.
@@ -18,6 +17,19 @@ pub type MonitorName = &'static str;
 /// A figure's name of the convergence study (`t_fd`, …; see
 /// [`super::converge::FIGURE_NAMES`]).
 pub type FigureName = &'static str;
+
+/// `name` as the entry of `table` that equals it, or the error
+/// "unknown {what} `name`": how every name of a result is read back.
+pub fn static_name<E: serde::de::Error>(
+    what: &str,
+    name: &str,
+    table: impl IntoIterator<Item = &'static str>,
+) -> Result<&'static str, E> {
+    table
+        .into_iter()
+        .find(|n| *n == name)
+        .ok_or_else(|| E::custom(format!("unknown {what} `{name}`")))
+}
 
 fn monitor<E: serde::de::Error>(name: &str) -> Result<MonitorName, E> {
     MonitorId::from_name(name)
@@ -45,12 +57,11 @@ pub fn figure_opt<'de, D: Deserializer<'de>>(d: D) -> Result<Option<FigureName>,
     let Some(name) = Option::<String>::deserialize(d)? else {
         return Ok(None);
     };
-    super::converge::FIGURE_NAMES
+    let table = super::converge::FIGURE_NAMES
         .iter()
-        .chain(&["none"])
-        .find(|f| **f == name)
-        .map(|f| Some(*f))
-        .ok_or_else(|| D::Error::custom(format!("unknown figure `{name}`")))
+        .copied()
+        .chain(["none"]);
+    static_name("figure", &name, table).map(Some)
 }
 
 #[cfg(test)]
