@@ -23,7 +23,7 @@
 //! * `<node>: detection`: ERROR once a fault is confirmed, naming the first
 //!   monitor and `fault_detected_stamp [s]`; OK otherwise.
 
-use std::time::{Instant, SystemTime, UNIX_EPOCH};
+use std::time::Instant;
 
 use ema_ros::cadence::Cadence;
 
@@ -40,10 +40,7 @@ pub use ema_ros::cadence::HOLDOFF;
 use ema_ros::cadence::HOLDOFF_NS;
 
 fn wall_now() -> Time {
-    let d = SystemTime::now()
-        .duration_since(UNIX_EPOCH)
-        .unwrap_or_default();
-    Time::from_nanos(i64::try_from(d.as_nanos()).unwrap_or(i64::MAX))
+    Time::from_nanos(ema_ros::wall_clock::wall_ns())
 }
 
 /// The header stamp of the node's messages (see the module doc).

@@ -66,6 +66,7 @@ pub mod ros_args;
 pub mod service;
 pub mod shutdown;
 pub mod startup;
+pub mod wall_clock;
 
 pub use error::RosError;
 pub use node::RosNode;

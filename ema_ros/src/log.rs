@@ -6,7 +6,7 @@
 //! twin only the main (async) thread logs, never the model thread.
 
 use std::sync::{Arc, Mutex};
-use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
+use std::time::{Duration, Instant};
 
 use crate::ros_args::{LogLevel as ArgLevel, RosArgs};
 use ros2_client::builtin_interfaces::Time as RosoutTime;
@@ -117,14 +117,12 @@ impl Logger {
         if !self.enabled(level) {
             return;
         }
-        let wall = SystemTime::now()
-            .duration_since(UNIX_EPOCH)
-            .unwrap_or_default();
+        let wall = crate::wall_clock::wall_ns();
         eprintln!(
             "[{}] [{}.{:09}] [{}]: {text}",
             level.tag(),
-            wall.as_secs(),
-            wall.subsec_nanos(),
+            wall / 1_000_000_000,
+            wall % 1_000_000_000,
             self.inner.name
         );
         if let Ok(slot) = self.inner.rosout.lock() {

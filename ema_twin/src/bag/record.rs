@@ -28,7 +28,7 @@
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::sync::mpsc;
-use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
+use std::time::{Duration, Instant};
 
 use ema_bag::{BagWriter, WriterOptions};
 use ema_ros::names::NameResolver;
@@ -96,10 +96,7 @@ struct Received {
 }
 
 fn wall_ns() -> u64 {
-    SystemTime::now()
-        .duration_since(UNIX_EPOCH)
-        .map(|d| d.as_nanos() as u64)
-        .unwrap_or(0)
+    ema_ros::wall_clock::wall_ns().max(0) as u64
 }
 
 fn dds_ns(t: ema_ros::rustdds::Timestamp) -> u64 {

@@ -12,8 +12,6 @@
 //!   published with every state snapshot; stamp = node time (sim time from
 //!   0), the same value `/clock` carries.
 
-use std::time::{SystemTime, UNIX_EPOCH};
-
 use ema_msgs::std_types::Time;
 
 use crate::config::TimeMode;
@@ -31,16 +29,10 @@ impl TimeBase {
     /// The time base of `mode`, starting now (call when the twin starts).
     pub fn start(mode: TimeMode) -> TimeBase {
         match mode {
-            TimeMode::Realtime => {
-                let wall = SystemTime::now()
-                    .duration_since(UNIX_EPOCH)
-                    .map(|d| i64::try_from(d.as_nanos()).unwrap_or(i64::MAX))
-                    .unwrap_or(0);
-                TimeBase {
-                    offset_ns: wall,
-                    sim: false,
-                }
-            }
+            TimeMode::Realtime => TimeBase {
+                offset_ns: ema_ros::wall_clock::wall_ns(),
+                sim: false,
+            },
             TimeMode::Fast | TimeMode::Scaled => TimeBase {
                 offset_ns: 0,
                 sim: true,
@@ -76,8 +68,8 @@ mod tests {
         );
         let rt = TimeBase::start(TimeMode::Realtime);
         assert!(!rt.publishes_clock());
-        let now = SystemTime::now()
-            .duration_since(UNIX_EPOCH)
+        let now = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
             .unwrap()
             .as_secs_f64();
         assert!((rt.stamp(0).as_secs_f64() - now).abs() < 5.0);
